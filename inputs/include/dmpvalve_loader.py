@@ -1,0 +1,83 @@
+"""Loads the dmpvalve plugin into the running LAMMPS (called by dmpvalve.in).
+
+LAMMPS hands this function its own instance as a PyCapsule (input SELF).
+The plugin is then loaded the best way this LAMMPS allows:
+  1. nothing to do if the styles are there already (LAMMPS_PLUGIN_PATH
+     auto-load in LAMMPS with the PLUGIN package, or a second include);
+  2. 'plugin load FILE' where the PLUGIN package is installed: the standard
+     route through lammpsplugin_init();
+  3. otherwise (Debian's lmp has no PLUGIN package) the library is opened with
+     ctypes and dmpvalve_register() writes the styles into LAMMPS's style maps.
+It returns "ok" or "failed"; on failure it says why and what to do.
+"""
+import ctypes
+import os
+
+
+def _world_rank(lib, ptr):
+    lib.lammps_extract_setting.restype = ctypes.c_int
+    lib.lammps_extract_setting.argtypes = [ctypes.c_void_p, ctypes.c_char_p]
+    return lib.lammps_extract_setting(ptr, b"world_rank")
+
+
+def _has_style(lib, ptr, category, name):
+    lib.lammps_has_style.restype = ctypes.c_int
+    lib.lammps_has_style.argtypes = [ctypes.c_void_p, ctypes.c_char_p, ctypes.c_char_p]
+    return bool(lib.lammps_has_style(ptr, category.encode(), name.encode()))
+
+
+def dmp_load(capsule, plugin):
+    get = ctypes.pythonapi.PyCapsule_GetPointer
+    get.restype = ctypes.c_void_p
+    get.argtypes = [ctypes.py_object, ctypes.c_char_p]
+    ptr = get(capsule, None)
+    lib = ctypes.CDLL(None)  # the LAMMPS library already in this process
+    rank0 = _world_rank(lib, ptr) == 0
+
+    def say(msg):
+        if rank0:
+            print(msg, flush=True)
+
+    def fail(msg):
+        say("ERROR: dmpvalve loader: " + msg)
+        return "failed"
+
+    if _has_style(lib, ptr, "pair", "dmp/sph"):
+        say("dmpvalve: styles already loaded")
+        return "ok"
+    if not os.path.isfile(plugin):
+        return fail(f"plugin library '{plugin}' not found; build it with 'make build' in the "
+                    "dmpvalve folder, or pass -var dmp_plugin /path/to/dmpvalveplugin.so "
+                    "(and -var dmp_root /path/to/dmpvalve when running from elsewhere)")
+    path = os.path.abspath(plugin)
+
+    lib.lammps_config_has_package.restype = ctypes.c_int
+    lib.lammps_config_has_package.argtypes = [ctypes.c_char_p]
+    if lib.lammps_config_has_package(b"PLUGIN"):
+        lib.lammps_command.restype = ctypes.c_char_p
+        lib.lammps_command.argtypes = [ctypes.c_void_p, ctypes.c_char_p]
+        lib.lammps_command(ptr, f"plugin load {path}".encode())
+        route = "plugin load"
+    else:
+        try:
+            so = ctypes.CDLL(path)
+        except OSError as exc:
+            return fail(f"cannot open '{path}': {exc}; rebuild it against this LAMMPS "
+                        "(make clean build, or cmake -DLAMMPS_SOURCE_DIR=<its source tree>)")
+        try:
+            register = so.dmpvalve_register
+        except AttributeError:
+            return fail(f"'{path}' is not the dmpvalve plugin (no dmpvalve_register)")
+        so.dmpvalve_lammps_version.restype = ctypes.c_char_p
+        so.dmpvalve_version.restype = ctypes.c_char_p
+        register.restype = ctypes.c_int
+        register.argtypes = [ctypes.c_void_p]
+        register(ptr)  # checks the LAMMPS version itself and stops on a mismatch
+        route = (f"direct registration, dmpvalve {so.dmpvalve_version().decode()} built for "
+                 f"LAMMPS '{so.dmpvalve_lammps_version().decode()}'")
+
+    if not _has_style(lib, ptr, "pair", "dmp/sph"):
+        return fail(f"'{path}' was loaded ({route}) but pair_style dmp/sph is still unknown; "
+                    "see the LAMMPS output above")
+    say(f"dmpvalve: loaded {path} ({route})")
+    return "ok"

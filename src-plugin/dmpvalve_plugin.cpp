@@ -1,0 +1,124 @@
+/* ----------------------------------------------------------------------
+   dmpvalve - Discrete Multiphysics styles for LAMMPS
+
+   The plugin's entry points, kept apart from the styles:
+   - lammpsplugin_init(): the standard entry of LAMMPS's PLUGIN package
+     ("plugin load dmpvalveplugin.so", LAMMPS_PLUGIN_PATH auto-load);
+   - dmpvalve_register(): direct registration for a LAMMPS without PLUGIN
+     (Debian's lmp), called through the python command by
+     inputs/include/dmpvalve_loader.py. It writes the same creators into
+     Force::pair_map and Modify::fix_map that the PLUGIN package writes.
+   Both refuse a LAMMPS other than the one whose headers built the plugin:
+   class layouts differ between versions, so a mismatch would crash later.
+------------------------------------------------------------------------- */
+
+#include "lammpsplugin.h"
+
+#include "error.h"
+#include "force.h"
+#include "lammps.h"
+#include "modify.h"
+#include "version.h"
+
+#include "fix_dmp_sph.h"
+#include "pair_dmp_sph.h"
+
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+using namespace LAMMPS_NS;
+
+#ifndef DMPVALVE_VERSION
+#  define DMPVALVE_VERSION "unknown"
+#endif
+
+namespace {
+
+template <typename T> Pair *create_pair(LAMMPS *lmp) { return new T(lmp); }
+template <typename T> Fix *create_fix(LAMMPS *lmp, int narg, char **arg)
+{
+  return new T(lmp, narg, arg);
+}
+
+enum StyleKind { PAIR, FIX };
+
+struct StyleEntry {
+  StyleKind kind;
+  const char *name;
+  const char *info;
+  Force::PairCreator pair;
+  Modify::FixCreator fix;
+};
+
+// The one list of what dmpvalve provides; both loaders read it.
+const StyleEntry STYLES[] = {
+    {PAIR, "dmp/sph", "SPH: Lucy kernel, Tait EOS, Morris viscosity, continuity",
+     &create_pair<PairDMPSPH>, nullptr},
+    {FIX, "dmp/sph", "SPH velocity-Verlet integration with density and velocity estimate",
+     nullptr, &create_fix<FixDMPSPH>},
+};
+
+// LAMMPS_VERSION of the tree we were compiled against ("29 Sep 2021")
+// against the running instance's version string.
+void check_version(LAMMPS *lmp)
+{
+  if (strcmp(lmp->version, LAMMPS_VERSION) == 0) return;
+  const char *allow = getenv("DMPVALVE_ALLOW_VERSION_MISMATCH");
+  const std::string msg = fmt::format(
+      "dmpvalve plugin was built against LAMMPS '{}' but is loaded into LAMMPS '{}'; rebuild "
+      "it with 'cmake -DLAMMPS_SOURCE_DIR=<source tree of this LAMMPS>' (see README)",
+      LAMMPS_VERSION, lmp->version);
+  if (allow && strcmp(allow, "1") == 0)
+    lmp->error->warning(FLERR, msg + " [continuing: DMPVALVE_ALLOW_VERSION_MISMATCH=1]");
+  else
+    lmp->error->all(FLERR, msg + "; set DMPVALVE_ALLOW_VERSION_MISMATCH=1 to try anyway");
+}
+
+}    // namespace
+
+extern "C" {
+
+// standard PLUGIN package entry
+void lammpsplugin_init(void *lmp_ptr, void *handle, void *regfunc)
+{
+  auto *lmp = (LAMMPS *) lmp_ptr;
+  check_version(lmp);
+  auto reg = (lammpsplugin_regfunc) regfunc;
+  for (const auto &s : STYLES) {
+    lammpsplugin_t plugin;
+    plugin.version = LAMMPS_VERSION;
+    plugin.style = (s.kind == PAIR) ? "pair" : "fix";
+    plugin.name = s.name;
+    plugin.info = s.info;
+    plugin.author = "dmpvalve developers";
+    if (s.kind == PAIR)
+      plugin.creator.v1 = (lammpsplugin_factory1 *) s.pair;
+    else
+      plugin.creator.v2 = (lammpsplugin_factory2 *) s.fix;
+    plugin.handle = handle;
+    (*reg)(&plugin, lmp);
+  }
+}
+
+// direct entry for a LAMMPS without the PLUGIN package; returns the
+// number of styles registered
+int dmpvalve_register(void *lmp_ptr)
+{
+  auto *lmp = (LAMMPS *) lmp_ptr;
+  check_version(lmp);
+  int n = 0;
+  for (const auto &s : STYLES) {
+    if (s.kind == PAIR)
+      (*lmp->force->pair_map)[s.name] = s.pair;
+    else
+      (*lmp->modify->fix_map)[s.name] = s.fix;
+    n++;
+  }
+  return n;
+}
+
+// what the build recorded, for the loader's checks and messages
+const char *dmpvalve_lammps_version() { return LAMMPS_VERSION; }
+const char *dmpvalve_version() { return DMPVALVE_VERSION; }
+}

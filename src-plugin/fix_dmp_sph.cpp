@@ -1,0 +1,223 @@
+/* ----------------------------------------------------------------------
+   dmpvalve - Discrete Multiphysics styles for LAMMPS
+
+   fix dmp/sph. One step of velocity Verlet with the SPH velocity estimate
+   (the scheme of LAMMPS's fix sph, Monaghan 2005):
+
+     initial:  rho += dt/2 drho
+               vest = v + dt f/m         (velocity at t+dt, for the viscous term)
+               v   += dt/2 f/m
+               x   += dt v
+     final:    v   += dt/2 f/m
+               rho += dt/2 drho
+
+   In stationary mode only the two density half steps are done.
+------------------------------------------------------------------------- */
+
+#include "fix_dmp_sph.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "force.h"
+#include "group.h"
+#include "update.h"
+
+#include <cstring>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+enum { VEST_INIT, VEST_KEEP };
+
+/* ---------------------------------------------------------------------- */
+
+FixDMPSPH::FixDMPSPH(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), stationary(0), vest_mode(VEST_INIT), vest_ready(0), dtv(0.0), dtf(0.0)
+{
+  int iarg = 3;
+  while (iarg < narg) {
+    if (strcmp(arg[iarg], "stationary") == 0) {
+      stationary = 1;
+      iarg++;
+    } else if (strcmp(arg[iarg], "vest") == 0) {
+      if (iarg + 2 > narg)
+        error->all(FLERR, "fix {} dmp/sph: keyword 'vest' needs a value, 'init' or 'keep'", id);
+      if (strcmp(arg[iarg + 1], "init") == 0)
+        vest_mode = VEST_INIT;
+      else if (strcmp(arg[iarg + 1], "keep") == 0)
+        vest_mode = VEST_KEEP;
+      else
+        error->all(FLERR, "fix {} dmp/sph: vest value '{}' is not 'init' or 'keep'", id,
+                   arg[iarg + 1]);
+      iarg += 2;
+    } else
+      error->all(FLERR,
+                 "fix {} dmp/sph: unknown keyword '{}'; the keywords are 'stationary' and "
+                 "'vest init|keep'",
+                 id, arg[iarg]);
+  }
+
+  // stationary mode moves nothing, so it may share atoms with fix move
+  // (a moving wall) without LAMMPS reporting a double integration
+  time_integrate = stationary ? 0 : 1;
+  restart_global = 1;    // carries vest_ready, so a restart keeps vest bit for bit
+  state = DMP::find_sph_state(lmp, "fix dmp/sph");
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixDMPSPH::setmask()
+{
+  int mask = 0;
+  mask |= INITIAL_INTEGRATE;
+  mask |= FINAL_INTEGRATE;
+  mask |= PRE_FORCE;    // for setup_pre_force only; pre_force() is the empty default
+  return mask;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixDMPSPH::init()
+{
+  state = DMP::find_sph_state(lmp, "fix dmp/sph");
+  if (!atom->rmass_flag && !atom->mass_setflag)
+    error->all(FLERR, "fix {} dmp/sph needs particle masses: set them with 'mass'", id);
+  reset_dt();
+}
+
+void FixDMPSPH::reset_dt()
+{
+  dtv = update->dt;
+  dtf = 0.5 * update->dt * force->ftm2v;
+}
+
+/* ----------------------------------------------------------------------
+   before the setup force call: check the initial density and, on the
+   first run only, start the velocity estimate from v
+------------------------------------------------------------------------- */
+
+void FixDMPSPH::setup_pre_force(int /*vflag*/)
+{
+  const int nlocal = atom->nlocal;
+  const int *mask = atom->mask;
+  const double *rho = DMP::state_rho(atom, state);
+
+  int bad = 0;
+  tagint bad_tag = 0;
+  double bad_rho = 0.0;
+  for (int i = 0; i < nlocal; i++)
+    if ((mask[i] & groupbit) && !(rho[i] > 0.0)) {
+      bad = 1;
+      bad_tag = atom->tag[i];
+      bad_rho = rho[i];
+      break;
+    }
+  int any = 0;
+  MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, world);
+  if (any) {
+    if (bad)
+      error->one(FLERR,
+                 "fix {} dmp/sph: atom {} has density {}; give every SPH particle its density "
+                 "(SPH State section of the data file, or 'set group {} d_rho <rho0>')",
+                 id, bad_tag, bad_rho, group->names[igroup]);
+    MPI_Barrier(world);
+  }
+
+  if (stationary || vest_ready || vest_mode == VEST_KEEP) {
+    vest_ready = 1;
+    return;
+  }
+  double **v = atom->v;
+  double **vest = DMP::state_vest(atom, state);
+  for (int i = 0; i < nlocal; i++)
+    if (mask[i] & groupbit) {
+      vest[i][0] = v[i][0];
+      vest[i][1] = v[i][1];
+      vest[i][2] = v[i][2];
+    }
+  vest_ready = 1;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixDMPSPH::initial_integrate(int /*vflag*/)
+{
+  double *rho = DMP::state_rho(atom, state);
+  const double *drho = DMP::state_drho(atom, state);
+  const int *mask = atom->mask;
+  int nlocal = atom->nlocal;
+  if (igroup == atom->firstgroup) nlocal = atom->nfirst;
+
+  if (stationary) {
+    for (int i = 0; i < nlocal; i++)
+      if (mask[i] & groupbit) rho[i] += dtf * drho[i];
+    return;
+  }
+
+  double **x = atom->x;
+  double **v = atom->v;
+  double **f = atom->f;
+  double **vest = DMP::state_vest(atom, state);
+  const double *rmass = atom->rmass;
+  const double *mass = atom->mass;
+  const int *type = atom->type;
+  const int dim = domain->dimension;
+
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double dtfm = dtf / (rmass ? rmass[i] : mass[type[i]]);
+    rho[i] += dtf * drho[i];
+    for (int d = 0; d < dim; d++) {
+      vest[i][d] = v[i][d] + 2.0 * dtfm * f[i][d];
+      v[i][d] += dtfm * f[i][d];
+      x[i][d] += dtv * v[i][d];
+    }
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixDMPSPH::final_integrate()
+{
+  double *rho = DMP::state_rho(atom, state);
+  const double *drho = DMP::state_drho(atom, state);
+  const int *mask = atom->mask;
+  int nlocal = atom->nlocal;
+  if (igroup == atom->firstgroup) nlocal = atom->nfirst;
+
+  for (int i = 0; i < nlocal; i++)
+    if (mask[i] & groupbit) rho[i] += dtf * drho[i];
+  if (stationary) return;
+
+  double **v = atom->v;
+  double **f = atom->f;
+  const double *rmass = atom->rmass;
+  const double *mass = atom->mass;
+  const int *type = atom->type;
+  const int dim = domain->dimension;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double dtfm = dtf / (rmass ? rmass[i] : mass[type[i]]);
+    for (int d = 0; d < dim; d++) v[i][d] += dtfm * f[i][d];
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixDMPSPH::write_restart(FILE *fp)
+{
+  if (comm->me == 0) {
+    const double list[2] = {1.0, (double) vest_ready};
+    const int size = sizeof(list);
+    fwrite(&size, sizeof(int), 1, fp);
+    fwrite(list, sizeof(double), 2, fp);
+  }
+}
+
+void FixDMPSPH::restart(char *buf)
+{
+  const auto *list = (const double *) buf;
+  vest_ready = (int) list[1];
+}

@@ -1,0 +1,559 @@
+/* ----------------------------------------------------------------------
+   dmpvalve - Discrete Multiphysics styles for LAMMPS
+
+   pair_style dmp/sph. The equations (doc/pair_dmp_sph.md):
+
+     f_i    = sum_j [ -m_i m_j (p_i/rho_i^2 + p_j/rho_j^2)
+                      + 2 mu_ij m_i m_j / (rho_i rho_j) (v_ij . e_ij) ... ]
+     drho_i = sum_j m_j (v_ij . r_ij) F_ij
+
+   with F_ij = (1/r) dW/dr of the Lucy kernel and v_ij built from the
+   velocity estimate vest. Where the time goes, and why it is shaped so:
+   - pressure p/rho^2 and m/rho are per particle, so they are computed once
+     per particle per step (prepare_step), not once per pair;
+   - the inner loop reads one packed record per neighbour (position,
+     velocity estimate, p/rho^2, m/rho, m) instead of six scattered arrays;
+   - dimension, newton and "all pairs share h and mu" are template
+     parameters, so the 2D loop carries no z and no per-pair table lookups.
+------------------------------------------------------------------------- */
+
+#include "pair_dmp_sph.h"
+
+#include "dmp_compat.h"
+#include "dmp_sph_kernel.h"
+#include "fix_dmp_sph.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "force.h"
+#include "memory.h"
+#include "modify.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "update.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+
+namespace {
+// packed record per atom: DIM positions, DIM velocity estimates, then
+// p/rho^2, m/rho and m
+template <int DIM> struct Layout {
+  static constexpr int X = 0;
+  static constexpr int U = DIM;
+  static constexpr int P = 2 * DIM;
+  static constexpr int MR = 2 * DIM + 1;
+  static constexpr int M = 2 * DIM + 2;
+  static constexpr int STRIDE = 2 * DIM + 3;
+};
+constexpr int MAX_STRIDE = Layout<3>::STRIDE;
+}    // namespace
+
+/* ---------------------------------------------------------------------- */
+
+PairDMPSPH::PairDMPSPH(LAMMPS *lmp) : Pair(lmp)
+{
+  restartinfo = 1;
+  single_enable = 0;
+  one_coeff = 0;
+  comm_forward = 4;    // rho and the three components of vest
+  comm_reverse = 1;    // drho
+  rho0 = c0 = tait_b = nullptr;
+  has_eos = nullptr;
+  rho0_ij = c0_ij = mu = cut = gradfac = nullptr;
+  uniform = 0;
+  uni_h = uni_mu = uni_gf = 0.0;
+  vest_groupbit = 0;
+  packed = nullptr;
+  nmax_packed = 0;
+}
+
+/* ---------------------------------------------------------------------- */
+
+PairDMPSPH::~PairDMPSPH()
+{
+  memory->destroy(packed);
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(cutsq);
+    memory->destroy(rho0);
+    memory->destroy(c0);
+    memory->destroy(tait_b);
+    memory->destroy(has_eos);
+    memory->destroy(rho0_ij);
+    memory->destroy(c0_ij);
+    memory->destroy(mu);
+    memory->destroy(cut);
+    memory->destroy(gradfac);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairDMPSPH::allocate()
+{
+  allocated = 1;
+  const int n = atom->ntypes;
+  memory->create(setflag, n + 1, n + 1, "pair:setflag");
+  memory->create(cutsq, n + 1, n + 1, "pair:cutsq");
+  memory->create(rho0, n + 1, "pair:rho0");
+  memory->create(c0, n + 1, "pair:c0");
+  memory->create(tait_b, n + 1, "pair:tait_b");
+  memory->create(has_eos, n + 1, "pair:has_eos");
+  memory->create(rho0_ij, n + 1, n + 1, "pair:rho0_ij");
+  memory->create(c0_ij, n + 1, n + 1, "pair:c0_ij");
+  memory->create(mu, n + 1, n + 1, "pair:mu");
+  memory->create(cut, n + 1, n + 1, "pair:cut");
+  memory->create(gradfac, n + 1, n + 1, "pair:gradfac");
+  for (int i = 0; i <= n; i++) {
+    rho0[i] = c0[i] = tait_b[i] = 0.0;
+    has_eos[i] = 0;
+    for (int j = 0; j <= n; j++) {
+      setflag[i][j] = 0;
+      rho0_ij[i][j] = c0_ij[i][j] = mu[i][j] = cut[i][j] = gradfac[i][j] = 0.0;
+    }
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairDMPSPH::settings(int narg, char **arg)
+{
+  if (narg != 0)
+    error->all(FLERR,
+               "pair_style dmp/sph takes no arguments, got '{}'; the SPH parameters go in "
+               "'pair_coeff I J rho0 c0 mu h'",
+               arg[0]);
+}
+
+/* ----------------------------------------------------------------------
+   pair_coeff I J rho0 c0 mu h   (the order of sph/taitwater/morris)
+------------------------------------------------------------------------- */
+
+void PairDMPSPH::coeff(int narg, char **arg)
+{
+  if (narg != 6)
+    error->all(FLERR,
+               "pair_coeff for dmp/sph needs 6 values 'I J rho0 c0 mu h', got {}; example: "
+               "pair_coeff 1 1 1056 10 0.0035 2.5e-4",
+               narg);
+  if (!allocated) allocate();
+
+  int ilo, ihi, jlo, jhi;
+  utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
+  utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
+
+  const double rho0_one = utils::numeric(FLERR, arg[2], false, lmp);
+  const double c0_one = utils::numeric(FLERR, arg[3], false, lmp);
+  const double mu_one = utils::numeric(FLERR, arg[4], false, lmp);
+  const double h_one = utils::numeric(FLERR, arg[5], false, lmp);
+
+  if (!(rho0_one > 0.0))
+    error->all(FLERR, "pair_coeff {} {} for dmp/sph: rest density rho0 = {} must be > 0", arg[0],
+               arg[1], rho0_one);
+  if (!(c0_one > 0.0))
+    error->all(FLERR, "pair_coeff {} {} for dmp/sph: sound speed c0 = {} must be > 0", arg[0],
+               arg[1], c0_one);
+  if (!(mu_one >= 0.0))
+    error->all(FLERR, "pair_coeff {} {} for dmp/sph: dynamic viscosity mu = {} must be >= 0",
+               arg[0], arg[1], mu_one);
+  if (!(h_one > 0.0))
+    error->all(FLERR,
+               "pair_coeff {} {} for dmp/sph: kernel support radius h = {} must be > 0 "
+               "(h is the support, W = 0 for r >= h; the paper uses h = 2.5 dx)",
+               arg[0], arg[1], h_one);
+
+  int count = 0;
+  for (int i = ilo; i <= ihi; i++) {
+    for (int j = MAX(jlo, i); j <= jhi; j++) {
+      rho0_ij[i][j] = rho0_one;
+      c0_ij[i][j] = c0_one;
+      mu[i][j] = mu_one;
+      cut[i][j] = h_one;
+      setflag[i][j] = 1;
+      count++;
+    }
+  }
+  if (count == 0)
+    error->all(FLERR, "pair_coeff {} {} for dmp/sph selects no type pair with I <= J", arg[0],
+               arg[1]);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairDMPSPH::init_style()
+{
+  if (domain->dimension != 2 && domain->dimension != 3)
+    error->all(FLERR, "pair_style dmp/sph works in 2D or 3D only");
+  if (!atom->rmass_flag && !atom->mass_setflag)
+    error->all(FLERR, "pair_style dmp/sph needs particle masses: set them with 'mass' or use an "
+                      "atom style with per-atom mass");
+  state = DMP::find_sph_state(lmp, "pair_style dmp/sph");
+
+  // which atoms carry a velocity estimate: those integrated by a fix
+  // dmp/sph that moves them. Every other atom (walls, LSM particles moved
+  // by fix nve, ...) enters the viscous term with its current velocity v.
+  vest_groupbit = 0;
+  int nsph = 0;
+  for (int i = 0; i < modify->nfix; i++) {
+    auto *fix = dynamic_cast<FixDMPSPH *>(modify->fix[i]);
+    if (!fix) continue;
+    nsph++;
+    if (!fix->is_stationary()) vest_groupbit |= fix->groupbit;
+  }
+  if (nsph == 0 && comm->me == 0)
+    error->warning(FLERR, "pair_style dmp/sph without any fix dmp/sph: densities will not "
+                          "evolve and no SPH particle moves with its velocity estimate");
+
+  neighbor->request(this, instance_me);
+}
+
+/* ---------------------------------------------------------------------- */
+
+double PairDMPSPH::init_one(int i, int j)
+{
+  if (setflag[i][j] == 0)
+    error->all(FLERR,
+               "pair_style dmp/sph: no pair_coeff for types {} {}; add 'pair_coeff {} {} rho0 "
+               "c0 mu h' (there is no mixing rule for SPH coefficients)",
+               i, j, i, j);
+  // the equation of state belongs to a type: take it from the I I line
+  for (int t : {i, j}) {
+    if (!setflag[t][t]) {
+      error->all(FLERR,
+                 "pair_style dmp/sph: type {} has no 'pair_coeff {} {} rho0 c0 mu h' line, which "
+                 "sets its equation of state",
+                 t, t, t);
+    }
+    rho0[t] = rho0_ij[t][t];
+    c0[t] = c0_ij[t][t];
+    tait_b[t] = DMP::tait_b(rho0[t], c0[t]);
+    has_eos[t] = 1;
+  }
+  if (i != j && comm->me == 0 &&
+      (rho0_ij[i][j] != rho0[i] || rho0_ij[i][j] != rho0[j] || c0_ij[i][j] != c0[i] ||
+       c0_ij[i][j] != c0[j]))
+    error->warning(FLERR,
+                   "pair_coeff {} {} for dmp/sph: rho0 and c0 of a cross pair are not used; each "
+                   "type's equation of state comes from its own 'pair_coeff I I' line",
+                   i, j);
+
+  gradfac[i][j] = gradfac[j][i] = DMP::lucy_gradfac(domain->dimension, cut[i][j]);
+  cut[j][i] = cut[i][j];
+  mu[j][i] = mu[i][j];
+  rho0_ij[j][i] = rho0_ij[i][j];
+  c0_ij[j][i] = c0_ij[i][j];
+  return cut[i][j];
+}
+
+/* ----------------------------------------------------------------------
+   once per run, after init_one: detect the common case where every pair
+   this style handles has the same h and mu
+------------------------------------------------------------------------- */
+
+void PairDMPSPH::setup()
+{
+  uniform = 1;
+  uni_h = uni_mu = uni_gf = -1.0;
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++) {
+      if (!setflag[i][j]) continue;
+      if (uni_h < 0.0) {
+        uni_h = cut[i][j];
+        uni_mu = mu[i][j];
+        uni_gf = gradfac[i][j];
+      } else if (cut[i][j] != uni_h || mu[i][j] != uni_mu)
+        uniform = 0;
+    }
+}
+
+/* ----------------------------------------------------------------------
+   per-step preparation, before the pair loop:
+   zero drho, give non-SPH-integrated atoms vest = v, bring ghosts' rho and
+   vest up to date, then pack what the loop reads.
+------------------------------------------------------------------------- */
+
+void PairDMPSPH::prepare_step()
+{
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  const int dim = domain->dimension;
+
+  double *drho = DMP::state_drho(atom, state);
+  std::memset(drho, 0, sizeof(double) * nall);
+
+  double **v = atom->v;
+  double **vest = DMP::state_vest(atom, state);
+  const int *mask = atom->mask;
+  for (int i = 0; i < nlocal; i++)
+    if (!(mask[i] & vest_groupbit)) {
+      vest[i][0] = v[i][0];
+      vest[i][1] = v[i][1];
+      vest[i][2] = v[i][2];
+    }
+
+  DMP::forward_comm(comm, this);
+
+  // ghosts' arrays are only valid after the forward communication
+  const double *rho = DMP::state_rho(atom, state);
+  vest = DMP::state_vest(atom, state);
+  double **x = atom->x;
+  const int *type = atom->type;
+  const double *rmass = atom->rmass;
+  const double *mass = atom->mass;
+
+  if (atom->nmax > nmax_packed) {
+    nmax_packed = atom->nmax;
+    memory->destroy(packed);
+    memory->create(packed, (bigint) nmax_packed * MAX_STRIDE, "pair:packed");
+  }
+
+  const int stride = 2 * dim + 3;
+  for (int i = 0; i < nall; i++) {
+    double *p = packed + (bigint) i * stride;
+    const int t = type[i];
+    const double m = rmass ? rmass[i] : mass[t];
+    for (int d = 0; d < dim; d++) {
+      p[d] = x[i][d];
+      p[dim + d] = vest[i][d];
+    }
+    if (has_eos[t]) {
+      const double r = rho[i];
+      if (!(r > 0.0) || !std::isfinite(r))
+        error->one(FLERR,
+                   "pair_style dmp/sph: atom {} (type {}) has density {}; set the initial density "
+                   "(SPH State section of the data file or 'set ... d_rho'), or reduce the time "
+                   "step if it was valid before",
+                   atom->tag[i], t, r);
+      p[2 * dim] = DMP::tait_pressure(r, rho0[t], tait_b[t]) / (r * r);
+      p[2 * dim + 1] = m / r;
+    } else {
+      p[2 * dim] = 0.0;
+      p[2 * dim + 1] = 0.0;
+    }
+    p[2 * dim + 2] = m;
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairDMPSPH::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+  prepare_step();
+
+  const int newton = force->newton_pair;
+  const bool ev = evflag && !vflag_fdotr;    // fdotr needs no per-pair tally
+  // clang-format off
+  if (domain->dimension == 2) {
+    if (newton) {
+      if (ev) { if (uniform) eval<2,1,1,1>(); else eval<2,1,1,0>(); }
+      else    { if (uniform) eval<2,1,0,1>(); else eval<2,1,0,0>(); }
+    } else {
+      if (ev) { if (uniform) eval<2,0,1,1>(); else eval<2,0,1,0>(); }
+      else    { if (uniform) eval<2,0,0,1>(); else eval<2,0,0,0>(); }
+    }
+  } else {
+    if (newton) {
+      if (ev) { if (uniform) eval<3,1,1,1>(); else eval<3,1,1,0>(); }
+      else    { if (uniform) eval<3,1,0,1>(); else eval<3,1,0,0>(); }
+    } else {
+      if (ev) { if (uniform) eval<3,0,1,1>(); else eval<3,0,1,0>(); }
+      else    { if (uniform) eval<3,0,0,1>(); else eval<3,0,0,0>(); }
+    }
+  }
+  // clang-format on
+
+  if (newton) DMP::reverse_comm(comm, this);
+  if (vflag_fdotr) virial_fdotr_compute();
+}
+
+/* ---------------------------------------------------------------------- */
+
+template <int DIM, int NEWTON, int EVFLAG, int UNIFORM> void PairDMPSPH::eval()
+{
+  using L = Layout<DIM>;
+  double **f = atom->f;
+  double *drho = DMP::state_drho(atom, state);
+  const int *type = atom->type;
+  const int nlocal = atom->nlocal;
+
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+
+  // the uniform case reads h, mu and the kernel factor once (set in setup())
+  const double h_u = uni_h, cutsq_u = uni_h * uni_h, mu2_u = 2.0 * uni_mu, gf_u = uni_gf;
+
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double *pi = packed + (bigint) i * L::STRIDE;
+    const int itype = type[i];
+    const double *cutsq_i = cutsq[itype];
+    const double *cut_i = cut[itype];
+    const double *mu_i = mu[itype];
+    const double *gf_i = gradfac[itype];
+
+    double xi[DIM], ui[DIM], fi[DIM];
+    for (int d = 0; d < DIM; d++) {
+      xi[d] = pi[L::X + d];
+      ui[d] = pi[L::U + d];
+      fi[d] = 0.0;
+    }
+    const double press_i = pi[L::P];
+    const double mr_i = pi[L::MR];
+    const double m_i = pi[L::M];
+    double drho_i = 0.0;
+
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double *pj = packed + (bigint) j * L::STRIDE;
+
+      double del[DIM], rsq = 0.0;
+      for (int d = 0; d < DIM; d++) {
+        del[d] = xi[d] - pj[L::X + d];
+        rsq += del[d] * del[d];
+      }
+      const int jtype = UNIFORM ? 0 : type[j];
+      const double cutsq_ij = UNIFORM ? cutsq_u : cutsq_i[jtype];
+      if (rsq >= cutsq_ij) continue;
+
+      const double h = UNIFORM ? h_u : cut_i[jtype];
+      const double dh = h - std::sqrt(rsq);
+      const double wfd = (UNIFORM ? gf_u : gf_i[jtype]) * dh * dh;
+
+      double dv[DIM], vdotr = 0.0;
+      for (int d = 0; d < DIM; d++) {
+        dv[d] = ui[d] - pj[L::U + d];
+        vdotr += dv[d] * del[d];
+      }
+      const double m_j = pj[L::M];
+      const double fpress = -m_i * m_j * (press_i + pj[L::P]) * wfd;
+      const double fvisc = (UNIFORM ? mu2_u : 2.0 * mu_i[jtype]) * mr_i * pj[L::MR] * wfd;
+
+      double fij[3] = {0.0, 0.0, 0.0};
+      for (int d = 0; d < DIM; d++) {
+        fij[d] = del[d] * fpress + dv[d] * fvisc;
+        fi[d] += fij[d];
+      }
+      const double vw = vdotr * wfd;
+      drho_i += m_j * vw;
+
+      if (NEWTON || j < nlocal) {
+        for (int d = 0; d < DIM; d++) f[j][d] -= fij[d];
+        drho[j] += m_i * vw;
+      }
+      if (EVFLAG)
+        ev_tally_xyz(i, j, nlocal, NEWTON, 0.0, 0.0, fij[0], fij[1], fij[2], del[0], del[1],
+                     DIM == 3 ? del[DIM - 1] : 0.0);
+    }
+    for (int d = 0; d < DIM; d++) f[i][d] += fi[d];
+    drho[i] += drho_i;
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+int PairDMPSPH::pack_forward_comm(int n, int *list_, double *buf, int /*pbc_flag*/, int * /*pbc*/)
+{
+  const double *rho = DMP::state_rho(atom, state);
+  double **vest = DMP::state_vest(atom, state);
+  int m = 0;
+  for (int k = 0; k < n; k++) {
+    const int j = list_[k];
+    buf[m++] = rho[j];
+    buf[m++] = vest[j][0];
+    buf[m++] = vest[j][1];
+    buf[m++] = vest[j][2];
+  }
+  return m;
+}
+
+void PairDMPSPH::unpack_forward_comm(int n, int first, double *buf)
+{
+  double *rho = DMP::state_rho(atom, state);
+  double **vest = DMP::state_vest(atom, state);
+  int m = 0;
+  for (int i = first; i < first + n; i++) {
+    rho[i] = buf[m++];
+    vest[i][0] = buf[m++];
+    vest[i][1] = buf[m++];
+    vest[i][2] = buf[m++];
+  }
+}
+
+int PairDMPSPH::pack_reverse_comm(int n, int first, double *buf)
+{
+  const double *drho = DMP::state_drho(atom, state);
+  int m = 0;
+  for (int i = first; i < first + n; i++) buf[m++] = drho[i];
+  return m;
+}
+
+void PairDMPSPH::unpack_reverse_comm(int n, int *list_, double *buf)
+{
+  double *drho = DMP::state_drho(atom, state);
+  for (int k = 0; k < n; k++) drho[list_[k]] += buf[k];
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairDMPSPH::write_restart(FILE *fp)
+{
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++) {
+      fwrite(&setflag[i][j], sizeof(int), 1, fp);
+      if (setflag[i][j]) {
+        fwrite(&rho0_ij[i][j], sizeof(double), 1, fp);
+        fwrite(&c0_ij[i][j], sizeof(double), 1, fp);
+        fwrite(&mu[i][j], sizeof(double), 1, fp);
+        fwrite(&cut[i][j], sizeof(double), 1, fp);
+      }
+    }
+}
+
+void PairDMPSPH::read_restart(FILE *fp)
+{
+  allocate();
+  const int me = comm->me;
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++) {
+      if (me == 0) utils::sfread(FLERR, &setflag[i][j], sizeof(int), 1, fp, nullptr, error);
+      MPI_Bcast(&setflag[i][j], 1, MPI_INT, 0, world);
+      if (!setflag[i][j]) continue;
+      double v[4];
+      if (me == 0) utils::sfread(FLERR, v, sizeof(double), 4, fp, nullptr, error);
+      MPI_Bcast(v, 4, MPI_DOUBLE, 0, world);
+      rho0_ij[i][j] = v[0];
+      c0_ij[i][j] = v[1];
+      mu[i][j] = v[2];
+      cut[i][j] = v[3];
+    }
+}
+
+void PairDMPSPH::write_data(FILE *fp)
+{
+  for (int i = 1; i <= atom->ntypes; i++)
+    fprintf(fp, "%d %.17g %.17g %.17g %.17g\n", i, rho0_ij[i][i], c0_ij[i][i], mu[i][i],
+            cut[i][i]);
+}
+
+void PairDMPSPH::write_data_all(FILE *fp)
+{
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++)
+      fprintf(fp, "%d %d %.17g %.17g %.17g %.17g\n", i, j, rho0_ij[i][j], c0_ij[i][j], mu[i][j],
+              cut[i][j]);
+}
+
+double PairDMPSPH::memory_usage()
+{
+  return Pair::memory_usage() + (double) nmax_packed * MAX_STRIDE * sizeof(double);
+}

@@ -1,0 +1,74 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   dmpvalve - Discrete Multiphysics styles for LAMMPS
+
+   pair_style dmp/sph: weakly compressible SPH with the Lucy kernel, the
+   Tait equation of state, Morris viscosity and the continuity equation
+   (Baksamawi et al. 2021, section 2.1.1; Morris, Fox & Zhu 1997).
+   Doc: doc/pair_dmp_sph.md
+------------------------------------------------------------------------- */
+
+#ifdef PAIR_CLASS
+// clang-format off
+PairStyle(dmp/sph,PairDMPSPH);
+// clang-format on
+#else
+
+#ifndef DMP_PAIR_DMP_SPH_H
+#define DMP_PAIR_DMP_SPH_H
+
+#include "dmp_sph_state.h"
+#include "pair.h"
+
+namespace LAMMPS_NS {
+
+class PairDMPSPH : public Pair {
+ public:
+  PairDMPSPH(class LAMMPS *);
+  ~PairDMPSPH() override;
+
+  void compute(int, int) override;
+  void settings(int, char **) override;
+  void coeff(int, char **) override;
+  void init_style() override;
+  double init_one(int, int) override;
+  void setup() override;
+
+  void write_restart(FILE *) override;
+  void read_restart(FILE *) override;
+  void write_data(FILE *) override;
+  void write_data_all(FILE *) override;
+
+  int pack_forward_comm(int, int *, double *, int, int *) override;
+  void unpack_forward_comm(int, int, double *) override;
+  int pack_reverse_comm(int, int, double *) override;
+  void unpack_reverse_comm(int, int *, double *) override;
+
+  double memory_usage() override;
+
+ protected:
+  // per type: equation of state, taken from the pair_coeff I I line
+  double *rho0, *c0, *tait_b;
+  int *has_eos;
+  // per type pair: the coefficients as given, and what the loop uses
+  double **rho0_ij, **c0_ij, **mu, **cut;
+  double **gradfac;    // (1/r) dW/dr = gradfac (h - r)^2
+  int uniform;         // 1 if every set pair shares h and mu: no per-pair lookups
+  double uni_h, uni_mu, uni_gf;    // their common values when uniform
+
+  DMP::SPHStateIndex state;
+  int vest_groupbit;    // atoms integrated by a non-stationary fix dmp/sph
+
+  // per-atom packed copy of what the pair loop reads (owned + ghost),
+  // refreshed once per step so the inner loop touches one cache line per j
+  double *packed;
+  int nmax_packed;
+
+  void allocate();
+  void prepare_step();
+  template <int DIM, int NEWTON, int EVFLAG, int UNIFORM> void eval();
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif
