@@ -36,21 +36,27 @@
 
 #include <cmath>
 #include <cstring>
+#include <utility>
 
 using namespace LAMMPS_NS;
 
 namespace {
 // packed record per atom: DIM positions, DIM velocity estimates, then
-// p/rho^2, m/rho and m
-template <int DIM> struct Layout {
+// p/rho^2, m/rho and m, and with mirror walls DIM velocities for the
+// viscous term (the mirrored one for wall particles)
+template <int DIM, int MIRROR> struct Layout {
   static constexpr int X = 0;
   static constexpr int U = DIM;
   static constexpr int P = 2 * DIM;
   static constexpr int MR = 2 * DIM + 1;
   static constexpr int M = 2 * DIM + 2;
-  static constexpr int STRIDE = 2 * DIM + 3;
+  static constexpr int UV = MIRROR ? 2 * DIM + 3 : DIM;
+  static constexpr int STRIDE = 2 * DIM + 3 + (MIRROR ? DIM : 0);
 };
-constexpr int MAX_STRIDE = Layout<3>::STRIDE;
+constexpr int MAX_STRIDE = Layout<3, 1>::STRIDE;
+
+// what the forward and reverse communication currently carry
+enum { COMM_STATE, COMM_MIRROR, COMM_DRHO, COMM_WALLSUM };
 }    // namespace
 
 /* ---------------------------------------------------------------------- */
@@ -60,8 +66,13 @@ PairDMPSPH::PairDMPSPH(LAMMPS *lmp) : Pair(lmp)
   restartinfo = 1;
   single_enable = 0;
   one_coeff = 0;
-  comm_forward = 4;    // rho and the three components of vest
-  comm_reverse = 1;    // drho
+  comm_forward = 4;    // rho and vest; or the 3 mirrored wall velocities
+  comm_reverse = 4;    // drho; or the wall's Shepard sums (3 + 1)
+  comm_stage = COMM_STATE;
+  noslip = NOSLIP_PLAIN;
+  uvisc = wallsum = nullptr;
+  nmax_wall = 0;
+  wallpairs_stale = 1;
   rho0 = c0 = tait_b = nullptr;
   has_eos = nullptr;
   rho0_ij = c0_ij = mu = cut = gradfac = nullptr;
@@ -77,6 +88,8 @@ PairDMPSPH::PairDMPSPH(LAMMPS *lmp) : Pair(lmp)
 PairDMPSPH::~PairDMPSPH()
 {
   memory->destroy(packed);
+  memory->destroy(uvisc);
+  memory->destroy(wallsum);
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(cutsq);
@@ -123,11 +136,26 @@ void PairDMPSPH::allocate()
 
 void PairDMPSPH::settings(int narg, char **arg)
 {
-  if (narg != 0)
-    error->all(FLERR,
-               "pair_style dmp/sph takes no arguments, got '{}'; the SPH parameters go in "
-               "'pair_coeff I J rho0 c0 mu h'",
-               arg[0]);
+  noslip = NOSLIP_PLAIN;
+  int iarg = 0;
+  while (iarg < narg) {
+    if (strcmp(arg[iarg], "noslip") == 0) {
+      if (iarg + 2 > narg)
+        error->all(FLERR, "pair_style dmp/sph: keyword 'noslip' needs a value, 'plain' or 'mirror'");
+      if (strcmp(arg[iarg + 1], "plain") == 0)
+        noslip = NOSLIP_PLAIN;
+      else if (strcmp(arg[iarg + 1], "mirror") == 0)
+        noslip = NOSLIP_MIRROR;
+      else
+        error->all(FLERR, "pair_style dmp/sph: noslip value '{}' is not 'plain' or 'mirror'",
+                   arg[iarg + 1]);
+      iarg += 2;
+    } else
+      error->all(FLERR,
+                 "pair_style dmp/sph: unknown keyword '{}'; the only keyword is 'noslip "
+                 "plain|mirror' (the SPH parameters go in 'pair_coeff I J rho0 c0 mu h')",
+                 arg[iarg]);
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -209,6 +237,7 @@ void PairDMPSPH::init_style()
     error->warning(FLERR, "pair_style dmp/sph without any fix dmp/sph: densities will not "
                           "evolve and no SPH particle moves with its velocity estimate");
 
+  wallpairs_stale = 1;
   neighbor->request(this, instance_me);
 }
 
@@ -274,7 +303,8 @@ void PairDMPSPH::setup()
 /* ----------------------------------------------------------------------
    per-step preparation, before the pair loop:
    zero drho, give non-SPH-integrated atoms vest = v, bring ghosts' rho and
-   vest up to date, then pack what the loop reads.
+   vest up to date, build the mirrored wall velocities if asked, then pack
+   what the loop reads.
 ------------------------------------------------------------------------- */
 
 void PairDMPSPH::prepare_step()
@@ -296,7 +326,10 @@ void PairDMPSPH::prepare_step()
       vest[i][2] = v[i][2];
     }
 
+  comm_stage = COMM_STATE;
   DMP::forward_comm(comm, this);
+
+  if (noslip == NOSLIP_MIRROR) mirror_wall_velocities();
 
   // ghosts' arrays are only valid after the forward communication
   const double *rho = DMP::state_rho(atom, state);
@@ -312,7 +345,8 @@ void PairDMPSPH::prepare_step()
     memory->create(packed, (bigint) nmax_packed * MAX_STRIDE, "pair:packed");
   }
 
-  const int stride = 2 * dim + 3;
+  const int mirror = (noslip == NOSLIP_MIRROR);
+  const int stride = 2 * dim + 3 + (mirror ? dim : 0);
   for (int i = 0; i < nall; i++) {
     double *p = packed + (bigint) i * stride;
     const int t = type[i];
@@ -336,7 +370,90 @@ void PairDMPSPH::prepare_step()
       p[2 * dim + 1] = 0.0;
     }
     p[2 * dim + 2] = m;
+    if (mirror)
+      for (int d = 0; d < dim; d++) p[2 * dim + 3 + d] = uvisc[i][d];
   }
+}
+
+/* ----------------------------------------------------------------------
+   noslip mirror (Adami, Hu & Adams 2012): a wall particle w enters the
+   viscous term with u_w = 2 v_w - v~_w, where v~_w = sum_f vest_f W_wf /
+   sum_f W_wf is the fluid velocity interpolated at w (Shepard). The
+   velocity field then changes sign across the wall surface, which puts
+   the no-slip point on the surface instead of somewhere inside the wall
+   layers. Walls are the SPH atoms that no moving fix dmp/sph integrates.
+   Only fluid-wall pairs are visited: they are collected once per
+   neighbour list build.
+------------------------------------------------------------------------- */
+
+void PairDMPSPH::mirror_wall_velocities()
+{
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  const int dim = domain->dimension;
+  const int newton = force->newton_pair;
+  const int *mask = atom->mask;
+  const int *type = atom->type;
+  double **x = atom->x;
+  double **v = atom->v;
+  double **vest = DMP::state_vest(atom, state);
+
+  if (atom->nmax > nmax_wall) {
+    nmax_wall = atom->nmax;
+    memory->destroy(uvisc);
+    memory->destroy(wallsum);
+    memory->create(uvisc, nmax_wall, 3, "pair:uvisc");
+    memory->create(wallsum, nmax_wall, 4, "pair:wallsum");
+  }
+
+  auto is_wall = [&](int k) { return has_eos[type[k]] && !(mask[k] & vest_groupbit); };
+  auto is_fluid = [&](int k) { return has_eos[type[k]] && (mask[k] & vest_groupbit); };
+
+  if (neighbor->ago == 0 || wallpairs_stale) {
+    wallpairs.clear();
+    for (int ii = 0; ii < list->inum; ii++) {
+      const int i = list->ilist[ii];
+      const int *jlist = list->firstneigh[i];
+      for (int jj = 0; jj < list->numneigh[i]; jj++) {
+        const int j = jlist[jj] & NEIGHMASK;
+        if ((is_wall(i) && is_fluid(j)) || (is_fluid(i) && is_wall(j))) {
+          wallpairs.push_back(i);
+          wallpairs.push_back(j);
+        }
+      }
+    }
+    wallpairs_stale = 0;
+  }
+
+  for (int i = 0; i < nall; i++) wallsum[i][0] = wallsum[i][1] = wallsum[i][2] = wallsum[i][3] = 0.0;
+
+  for (size_t k = 0; k < wallpairs.size(); k += 2) {
+    int w = wallpairs[k], f = wallpairs[k + 1];
+    if (!is_wall(w)) std::swap(w, f);
+    if (!newton && w >= nlocal) continue;    // its owner has the pair too
+    double rsq = 0.0;
+    for (int d = 0; d < dim; d++) {
+      const double del = x[w][d] - x[f][d];
+      rsq += del * del;
+    }
+    const double h = cut[type[w]][type[f]];
+    if (rsq >= h * h) continue;
+    const double wgt = DMP::lucy_w(dim, std::sqrt(rsq), h);
+    for (int d = 0; d < dim; d++) wallsum[w][d] += wgt * vest[f][d];
+    wallsum[w][3] += wgt;
+  }
+  if (newton) {
+    comm_stage = COMM_WALLSUM;
+    DMP::reverse_comm(comm, this);
+  }
+
+  for (int i = 0; i < nlocal; i++) {
+    for (int d = 0; d < 3; d++) uvisc[i][d] = vest[i][d];
+    if (is_wall(i) && wallsum[i][3] > 0.0)
+      for (int d = 0; d < dim; d++) uvisc[i][d] = 2.0 * v[i][d] - wallsum[i][d] / wallsum[i][3];
+  }
+  comm_stage = COMM_MIRROR;
+  DMP::forward_comm(comm, this);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -348,35 +465,39 @@ void PairDMPSPH::compute(int eflag, int vflag)
 
   const int newton = force->newton_pair;
   const bool ev = evflag && !vflag_fdotr;    // fdotr needs no per-pair tally
+  const int mirror = (noslip == NOSLIP_MIRROR);
   // clang-format off
   if (domain->dimension == 2) {
     if (newton) {
-      if (ev) { if (uniform) eval<2,1,1,1>(); else eval<2,1,1,0>(); }
-      else    { if (uniform) eval<2,1,0,1>(); else eval<2,1,0,0>(); }
+      if (uniform) { if (mirror) eval<2,1,1,1>(ev); else eval<2,1,1,0>(ev); }
+      else         { if (mirror) eval<2,1,0,1>(ev); else eval<2,1,0,0>(ev); }
     } else {
-      if (ev) { if (uniform) eval<2,0,1,1>(); else eval<2,0,1,0>(); }
-      else    { if (uniform) eval<2,0,0,1>(); else eval<2,0,0,0>(); }
+      if (uniform) { if (mirror) eval<2,0,1,1>(ev); else eval<2,0,1,0>(ev); }
+      else         { if (mirror) eval<2,0,0,1>(ev); else eval<2,0,0,0>(ev); }
     }
   } else {
     if (newton) {
-      if (ev) { if (uniform) eval<3,1,1,1>(); else eval<3,1,1,0>(); }
-      else    { if (uniform) eval<3,1,0,1>(); else eval<3,1,0,0>(); }
+      if (uniform) { if (mirror) eval<3,1,1,1>(ev); else eval<3,1,1,0>(ev); }
+      else         { if (mirror) eval<3,1,0,1>(ev); else eval<3,1,0,0>(ev); }
     } else {
-      if (ev) { if (uniform) eval<3,0,1,1>(); else eval<3,0,1,0>(); }
-      else    { if (uniform) eval<3,0,0,1>(); else eval<3,0,0,0>(); }
+      if (uniform) { if (mirror) eval<3,0,1,1>(ev); else eval<3,0,1,0>(ev); }
+      else         { if (mirror) eval<3,0,0,1>(ev); else eval<3,0,0,0>(ev); }
     }
   }
   // clang-format on
 
-  if (newton) DMP::reverse_comm(comm, this);
+  if (newton) {
+    comm_stage = COMM_DRHO;
+    DMP::reverse_comm(comm, this);
+  }
   if (vflag_fdotr) virial_fdotr_compute();
 }
 
 /* ---------------------------------------------------------------------- */
 
-template <int DIM, int NEWTON, int EVFLAG, int UNIFORM> void PairDMPSPH::eval()
+template <int DIM, int NEWTON, int UNIFORM, int MIRROR> void PairDMPSPH::eval(const bool evflag_)
 {
-  using L = Layout<DIM>;
+  using L = Layout<DIM, MIRROR>;
   double **f = atom->f;
   double *drho = DMP::state_drho(atom, state);
   const int *type = atom->type;
@@ -399,10 +520,11 @@ template <int DIM, int NEWTON, int EVFLAG, int UNIFORM> void PairDMPSPH::eval()
     const double *mu_i = mu[itype];
     const double *gf_i = gradfac[itype];
 
-    double xi[DIM], ui[DIM], fi[DIM];
+    double xi[DIM], ui[DIM], uvi[DIM], fi[DIM];
     for (int d = 0; d < DIM; d++) {
       xi[d] = pi[L::X + d];
       ui[d] = pi[L::U + d];
+      uvi[d] = pi[L::UV + d];
       fi[d] = 0.0;
     }
     const double press_i = pi[L::P];
@@ -429,9 +551,10 @@ template <int DIM, int NEWTON, int EVFLAG, int UNIFORM> void PairDMPSPH::eval()
       const double dh = h - std::sqrt(rsq);
       const double wfd = (UNIFORM ? gf_u : gf_i[jtype]) * dh * dh;
 
-      double dv[DIM], vdotr = 0.0;
+      double dv[DIM], dvv[DIM], vdotr = 0.0;
       for (int d = 0; d < DIM; d++) {
         dv[d] = ui[d] - pj[L::U + d];
+        dvv[d] = MIRROR ? uvi[d] - pj[L::UV + d] : dv[d];
         vdotr += dv[d] * del[d];
       }
       const double m_j = pj[L::M];
@@ -440,7 +563,7 @@ template <int DIM, int NEWTON, int EVFLAG, int UNIFORM> void PairDMPSPH::eval()
 
       double fij[3] = {0.0, 0.0, 0.0};
       for (int d = 0; d < DIM; d++) {
-        fij[d] = del[d] * fpress + dv[d] * fvisc;
+        fij[d] = del[d] * fpress + dvv[d] * fvisc;
         fi[d] += fij[d];
       }
       const double vw = vdotr * wfd;
@@ -450,7 +573,7 @@ template <int DIM, int NEWTON, int EVFLAG, int UNIFORM> void PairDMPSPH::eval()
         for (int d = 0; d < DIM; d++) f[j][d] -= fij[d];
         drho[j] += m_i * vw;
       }
-      if (EVFLAG)
+      if (evflag_)
         ev_tally_xyz(i, j, nlocal, NEWTON, 0.0, 0.0, fij[0], fij[1], fij[2], del[0], del[1],
                      DIM == 3 ? del[DIM - 1] : 0.0);
     }
@@ -463,9 +586,18 @@ template <int DIM, int NEWTON, int EVFLAG, int UNIFORM> void PairDMPSPH::eval()
 
 int PairDMPSPH::pack_forward_comm(int n, int *list_, double *buf, int /*pbc_flag*/, int * /*pbc*/)
 {
+  int m = 0;
+  if (comm_stage == COMM_MIRROR) {
+    for (int k = 0; k < n; k++) {
+      const int j = list_[k];
+      buf[m++] = uvisc[j][0];
+      buf[m++] = uvisc[j][1];
+      buf[m++] = uvisc[j][2];
+    }
+    return m;
+  }
   const double *rho = DMP::state_rho(atom, state);
   double **vest = DMP::state_vest(atom, state);
-  int m = 0;
   for (int k = 0; k < n; k++) {
     const int j = list_[k];
     buf[m++] = rho[j];
@@ -478,9 +610,17 @@ int PairDMPSPH::pack_forward_comm(int n, int *list_, double *buf, int /*pbc_flag
 
 void PairDMPSPH::unpack_forward_comm(int n, int first, double *buf)
 {
+  int m = 0;
+  if (comm_stage == COMM_MIRROR) {
+    for (int i = first; i < first + n; i++) {
+      uvisc[i][0] = buf[m++];
+      uvisc[i][1] = buf[m++];
+      uvisc[i][2] = buf[m++];
+    }
+    return;
+  }
   double *rho = DMP::state_rho(atom, state);
   double **vest = DMP::state_vest(atom, state);
-  int m = 0;
   for (int i = first; i < first + n; i++) {
     rho[i] = buf[m++];
     vest[i][0] = buf[m++];
@@ -491,16 +631,27 @@ void PairDMPSPH::unpack_forward_comm(int n, int first, double *buf)
 
 int PairDMPSPH::pack_reverse_comm(int n, int first, double *buf)
 {
-  const double *drho = DMP::state_drho(atom, state);
   int m = 0;
+  if (comm_stage == COMM_WALLSUM) {
+    for (int i = first; i < first + n; i++)
+      for (int k = 0; k < 4; k++) buf[m++] = wallsum[i][k];
+    return m;
+  }
+  const double *drho = DMP::state_drho(atom, state);
   for (int i = first; i < first + n; i++) buf[m++] = drho[i];
   return m;
 }
 
 void PairDMPSPH::unpack_reverse_comm(int n, int *list_, double *buf)
 {
+  int m = 0;
+  if (comm_stage == COMM_WALLSUM) {
+    for (int k = 0; k < n; k++)
+      for (int c = 0; c < 4; c++) wallsum[list_[k]][c] += buf[m++];
+    return;
+  }
   double *drho = DMP::state_drho(atom, state);
-  for (int k = 0; k < n; k++) drho[list_[k]] += buf[k];
+  for (int k = 0; k < n; k++) drho[list_[k]] += buf[m++];
 }
 
 /* ---------------------------------------------------------------------- */
@@ -555,5 +706,6 @@ void PairDMPSPH::write_data_all(FILE *fp)
 
 double PairDMPSPH::memory_usage()
 {
-  return Pair::memory_usage() + (double) nmax_packed * MAX_STRIDE * sizeof(double);
+  return Pair::memory_usage() + (double) nmax_packed * MAX_STRIDE * sizeof(double) +
+      (double) nmax_wall * 7 * sizeof(double) + (double) wallpairs.capacity() * sizeof(int);
 }

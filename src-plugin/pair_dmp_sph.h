@@ -19,6 +19,8 @@ PairStyle(dmp/sph,PairDMPSPH);
 #include "dmp_sph_state.h"
 #include "pair.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
 
 class PairDMPSPH : public Pair {
@@ -55,6 +57,9 @@ class PairDMPSPH : public Pair {
   int uniform;         // 1 if every set pair shares h and mu: no per-pair lookups
   double uni_h, uni_mu, uni_gf;    // their common values when uniform
 
+  enum { NOSLIP_PLAIN, NOSLIP_MIRROR };
+  int noslip;    // how wall particles enter the viscous term
+
   DMP::SPHStateIndex state;
   int vest_groupbit;    // atoms integrated by a non-stationary fix dmp/sph
 
@@ -63,9 +68,18 @@ class PairDMPSPH : public Pair {
   double *packed;
   int nmax_packed;
 
+  // noslip mirror: fluid-wall pairs of the current neighbour list, the
+  // Shepard sums at wall particles and the velocity of the viscous term
+  std::vector<int> wallpairs;
+  int wallpairs_stale;
+  double **wallsum, **uvisc;
+  int nmax_wall;
+  int comm_stage;    // which fields pack/unpack_*_comm move
+
   void allocate();
   void prepare_step();
-  template <int DIM, int NEWTON, int EVFLAG, int UNIFORM> void eval();
+  void mirror_wall_velocities();
+  template <int DIM, int NEWTON, int UNIFORM, int MIRROR> void eval(bool);
 };
 
 }    // namespace LAMMPS_NS

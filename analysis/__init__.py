@@ -1,0 +1,1 @@
+"""dmpvalve post-processing: analytic reference flows, validation metrics, plots."""

@@ -1,0 +1,13 @@
+"""Functions that LAMMPS decks call through the python command.
+
+LAMMPS executes this file in its embedded interpreter; each function puts the
+dmpvalve folder on sys.path and hands over to the analysis modules.
+"""
+import sys
+
+
+def channel_summary(root, flow, out, res, L, nu, drive):
+    if root not in sys.path:
+        sys.path.insert(0, root)
+    from analysis.validate import channel_summary as summary
+    return summary(flow, out, res, L, nu, drive)

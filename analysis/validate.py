@@ -1,0 +1,77 @@
+"""Validation metrics of the channel decks against the analytic start-up solutions.
+
+Command line:  /usr/bin/python3 -m analysis.validate poiseuille OUTDIR --res 10 20 40
+prints the summary line of each resolution found in OUTDIR.
+"""
+import argparse
+import os
+
+import numpy as np
+
+from analysis import flows
+
+TSTARS = (0.05, 0.1, 0.5)
+
+
+def read_dump(path):
+    """One-frame LAMMPS text dump -> dict of numpy columns (keys from the ITEM: ATOMS line)."""
+    with open(path) as fh:
+        lines = fh.readlines()
+    for k, line in enumerate(lines):
+        if line.startswith("ITEM: ATOMS"):
+            names = line.split()[2:]
+            data = np.loadtxt(lines[k + 1:], ndmin=2)
+            return {n: data[:, i] for i, n in enumerate(names)}
+    raise ValueError(f"{path}: no 'ITEM: ATOMS' section; is it a LAMMPS dump?")
+
+
+def analytic(flow, y, t, L, nu, drive):
+    if flow == "poiseuille":
+        return flows.poiseuille_startup(y, t, L, nu, drive)
+    if flow == "couette":
+        return flows.couette_startup(y, t, L, nu, drive)
+    raise ValueError(f"unknown flow '{flow}' (poiseuille or couette)")
+
+
+def relative_l2(u, u_ref):
+    """sqrt(sum (u - u_ref)^2 / sum u_ref^2) over particles."""
+    return float(np.sqrt(np.sum((u - u_ref) ** 2) / np.sum(u_ref**2)))
+
+
+def dump_path(out, flow, res, tstar):
+    return os.path.join(out, f"{flow}_res{res}_t{tstar:g}.dump")
+
+
+def channel_errors(flow, out, res, L, nu, drive):
+    """Relative L2 error of vx at each nu t / L^2 in TSTARS, {tstar: error}."""
+    errors = {}
+    for ts in TSTARS:
+        d = read_dump(dump_path(out, flow, res, ts))
+        t = ts * L**2 / nu
+        errors[ts] = relative_l2(d["vx"], analytic(flow, d["y"], t, L, nu, drive))
+    return errors
+
+
+def channel_summary(flow, out, res, L, nu, drive):
+    err = channel_errors(flow, out, res, L, nu, drive)
+    fields = " ".join(f"err_t{ts:g}={e:.5g}" for ts, e in err.items())
+    return f"{flow.upper()} res={res} {fields} max_err={max(err.values()):.5g}"
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("flow", choices=["poiseuille", "couette"])
+    ap.add_argument("out", help="folder holding the deck's dumps")
+    ap.add_argument("--res", type=int, nargs="+", required=True)
+    ap.add_argument("--L", type=float, default=1e-3)
+    ap.add_argument("--nu", type=float, default=1e-6)
+    ap.add_argument("--drive", type=float, default=None,
+                    help="F per mass (Poiseuille, default 1e-4) or V0 (Couette, default 1e-5)")
+    a = ap.parse_args(argv)
+    drive = a.drive if a.drive is not None else (1e-4 if a.flow == "poiseuille" else 1e-5)
+    for r in a.res:
+        print(channel_summary(a.flow, a.out, r, a.L, a.nu, drive))
+
+
+if __name__ == "__main__":
+    main()
