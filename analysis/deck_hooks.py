@@ -11,3 +11,10 @@ def channel_summary(root, flow, out, res, L, nu, drive):
         sys.path.insert(0, root)
     from analysis.validate import channel_summary as summary
     return summary(flow, out, res, L, nu, drive)
+
+
+def hydrostatic_summary(root, dump, res, rho0, c0, g, H, dx):
+    if root not in sys.path:
+        sys.path.insert(0, root)
+    from analysis.validate import hydrostatic_summary as summary
+    return summary(dump, res, rho0, c0, g, H, dx)

@@ -58,6 +58,30 @@ def channel_summary(flow, out, res, L, nu, drive):
     return f"{flow.upper()} res={res} {fields} max_err={max(err.values()):.5g}"
 
 
+def tait_pressure(rho, rho0, c0):
+    """p = B [(rho/rho0)^7 - 1], B = c0^2 rho0 / 7 (the equation of state of dmp/sph)."""
+    return c0**2 * rho0 / 7.0 * ((np.asarray(rho) / rho0) ** 7 - 1.0)
+
+
+def hydrostatic_error(dump, rho0, c0, g, H, dx, skip_layers=3):
+    """Relative L2 error of the SPH pressure against rho0 g (H - y).
+
+    The top skip_layers rows are left out: there the kernel support is cut by
+    the free surface, and the pressure there is ~ rho0 g dx, below what the
+    comparison can resolve.
+    """
+    d = read_dump(dump)
+    keep = d["y"] < H - skip_layers * dx
+    p = tait_pressure(d["d_rho"][keep], rho0, c0)
+    p_ref = flows.hydrostatic_pressure(H - d["y"][keep], rho0, g)
+    return relative_l2(p, p_ref), float(np.max(np.abs(d["vx"])) + np.max(np.abs(d["vy"])))
+
+
+def hydrostatic_summary(dump, res, rho0, c0, g, H, dx):
+    err, vmax = hydrostatic_error(dump, rho0, c0, g, H, dx)
+    return f"HYDROSTATIC res={res} err_p={err:.5g} residual_speed={vmax:.3g}"
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("flow", choices=["poiseuille", "couette"])
@@ -75,3 +99,30 @@ def main(argv=None):
 
 if __name__ == "__main__":
     main()
+
+
+def lattice_keys(lattice_dump, dx):
+    """atom id -> integer lattice cell (i, j) from the positions a deck wrote before moving atoms."""
+    d = read_dump(lattice_dump)
+    ij = np.rint(np.column_stack([d["x"], d["y"]]) / dx - 0.5).astype(np.int64)
+    return dict(zip(d["id"].astype(np.int64), map(tuple, ij)))
+
+
+def trajectory_difference(run_a, run_b, dx, fields=("x", "y", "vx", "vy", "d_rho")):
+    """Largest relative difference per field between two runs of one deck.
+
+    run_* = (lattice_dump, final_dump). Atoms are matched by their starting
+    lattice cell, since atom IDs differ between MPI decompositions. Each
+    field's difference is relative to that field's largest magnitude.
+    """
+    frames = []
+    for lattice, final in (run_a, run_b):
+        keys = lattice_keys(lattice, dx)
+        d = read_dump(final)
+        order = sorted(range(len(d["id"])), key=lambda k: keys[int(d["id"][k])])
+        frames.append({f: d[f][order] for f in fields})
+    a, b = frames
+    if len(a[fields[0]]) != len(b[fields[0]]):
+        raise ValueError("the two runs have different numbers of atoms")
+    return {f: float(np.max(np.abs(a[f] - b[f])) / max(np.max(np.abs(a[f])), 1e-300))
+            for f in fields}
