@@ -90,9 +90,9 @@ def main(argv=None):
     ap.add_argument("--L", type=float, default=1e-3)
     ap.add_argument("--nu", type=float, default=1e-6)
     ap.add_argument("--drive", type=float, default=None,
-                    help="F per mass (Poiseuille, default 1e-4) or V0 (Couette, default 1e-5)")
+                    help="F per mass (Poiseuille, default 1e-4) or V0 (Couette, default 2.5e-5)")
     a = ap.parse_args(argv)
-    drive = a.drive if a.drive is not None else (1e-4 if a.flow == "poiseuille" else 1e-5)
+    drive = a.drive if a.drive is not None else (1e-4 if a.flow == "poiseuille" else 2.5e-5)
     for r in a.res:
         print(channel_summary(a.flow, a.out, r, a.L, a.nu, drive))
 

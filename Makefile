@@ -1,0 +1,57 @@
+# dmpvalve: the two commands of the README, and their parts.
+#   make run    set up, build, run the main job, write results/ with plots
+#   make test   set up, build, run every test (ctest, pytest, lmp decks)
+PY      := /usr/bin/python3
+BUILD   := build
+RESULTS := results
+NPROC   := $(shell nproc)
+export OMPI_ALLOW_RUN_AS_ROOT := 1
+export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
+export OMP_NUM_THREADS := 1
+
+.PHONY: all setup build peer test test-unit test-python run bench clean format
+
+all: build
+
+setup:
+	@bash scripts/setup.sh
+
+$(BUILD)/CMakeCache.txt:
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+
+build: setup $(BUILD)/CMakeCache.txt
+	cmake --build $(BUILD) -j$(NPROC)
+
+# LAMMPS with the SPH and PLUGIN packages from the same source: the peer of
+# the benchmarks and the host of the 'plugin load' test (cached, ~5 min once)
+peer: setup
+	@bash bench/build_peer.sh >/dev/null
+
+test-unit: build
+	cd $(BUILD) && ctest --output-on-failure
+
+test-python: build peer
+	$(PY) -m pytest -q tests/python
+
+test: test-unit test-python
+
+# The main job for now: Poiseuille start-up at three resolutions, against
+# the series solution, with its profile plot (the valve scene replaces it).
+run: build
+	@mkdir -p $(RESULTS)/poiseuille
+	@for r in 10 20 40; do \
+	  echo "[run] Poiseuille start-up, L/dx = $$r"; \
+	  lmp -in inputs/validation/poiseuille.in -var res $$r -var out $(RESULTS)/poiseuille \
+	      -log $(RESULTS)/poiseuille/log.res$$r.lammps -screen none || exit 1; \
+	  grep "^POISEUILLE" $(RESULTS)/poiseuille/log.res$$r.lammps | tail -n 1; \
+	done
+	$(PY) -m analysis.plot_channel poiseuille $(RESULTS)/poiseuille --res 10 20 40
+
+bench: build peer
+	$(PY) bench/sph_throughput.py --out $(RESULTS)/bench
+
+format:
+	clang-format -i src-plugin/*.cpp src-plugin/*.h tests/unit/*.cpp
+
+clean:
+	rm -rf $(BUILD) $(RESULTS)

@@ -1,0 +1,62 @@
+"""Shared fixtures of the pytest suite: how to run lmp decks and read their summaries."""
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+if ROOT not in sys.path:
+    sys.path.insert(0, ROOT)
+
+PLUGIN = os.path.join(ROOT, "build", "dmpvalveplugin.so")
+CACHE = os.environ.get("DMPVALVE_CACHE", os.path.expanduser("~/.cache/dmpvalve"))
+PEER_LMP = os.path.join(CACHE, "lammps-peer", "lmp")
+
+
+def mpi_env():
+    env = dict(os.environ)
+    env.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
+    env.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+    env.setdefault("OMPI_MCA_btl_vader_single_copy_mechanism", "none")
+    env["OMP_NUM_THREADS"] = "1"
+    return env
+
+
+def run_lmp(deck, variables=None, nprocs=1, lmp="lmp", cwd=ROOT, check=True, timeout=900):
+    """Runs `lmp -in deck -var k v ...` (under mpirun when nprocs > 1); returns the result."""
+    cmd = [lmp, "-in", deck, "-log", "none", "-var", "dmp_root", ROOT]
+    for k, v in (variables or {}).items():
+        cmd += ["-var", k, str(v)]
+    if nprocs > 1:
+        cmd = ["mpirun", "--oversubscribe", "-np", str(nprocs)] + cmd
+    res = subprocess.run(cmd, cwd=cwd, env=mpi_env(), capture_output=True, text=True,
+                         timeout=timeout)
+    if check and res.returncode != 0:
+        raise AssertionError(f"{' '.join(cmd)} failed ({res.returncode}):\n"
+                             f"{res.stdout[-3000:]}\n{res.stderr[-2000:]}")
+    return res
+
+
+def summary(stdout, tag):
+    """The deck's summary line 'TAG key=value ...' as a dict of floats (last one printed)."""
+    lines = [ln for ln in stdout.splitlines() if ln.startswith(tag + " ")]
+    assert lines, f"no '{tag}' summary line in the deck's output:\n{stdout[-2000:]}"
+    out = {}
+    for key, val in re.findall(r"(\w[\w.]*)=(\S+)", lines[-1]):
+        try:
+            out[key] = float(val)
+        except ValueError:
+            out[key] = val
+    return out
+
+
+@pytest.fixture(scope="session")
+def plugin_built():
+    if not os.path.isfile(PLUGIN):
+        pytest.fail(f"{PLUGIN} is missing: run 'make build' first")
+    if shutil.which("lmp") is None:
+        pytest.fail("lmp (Debian's lammps package) is not on PATH: run 'make setup'")
+    return PLUGIN
