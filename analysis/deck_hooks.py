@@ -18,3 +18,10 @@ def hydrostatic_summary(root, dump, res, rho0, c0, g, H, dx):
         sys.path.insert(0, root)
     from analysis.validate import hydrostatic_summary as summary
     return summary(dump, res, rho0, c0, g, H, dx)
+
+
+def cantilever_summary(root, trace, defl, defl_ref, omega_ref):
+    if root not in sys.path:
+        sys.path.insert(0, root)
+    from analysis.validate import cantilever_summary as summary
+    return summary(trace, defl, defl_ref, omega_ref)

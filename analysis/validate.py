@@ -126,3 +126,24 @@ def trajectory_difference(run_a, run_b, dx, fields=("x", "y", "vx", "vy", "d_rho
         raise ValueError("the two runs have different numbers of atoms")
     return {f: float(np.max(np.abs(a[f] - b[f])) / max(np.max(np.abs(a[f])), 1e-300))
             for f in fields}
+
+
+def oscillation_frequency(t, y):
+    """Angular frequency of a decaying or free oscillation from its zero crossings
+    (about the mean), with linear interpolation between samples."""
+    t = np.asarray(t, dtype=float)
+    s = np.asarray(y, dtype=float) - np.mean(y)
+    k = np.nonzero(np.signbit(s[:-1]) != np.signbit(s[1:]))[0]
+    if len(k) < 3:
+        raise ValueError("fewer than 3 zero crossings: record a longer trace")
+    tc = t[k] - s[k] * (t[k + 1] - t[k]) / (s[k + 1] - s[k])
+    half_period = np.mean(np.diff(tc))
+    return np.pi / half_period
+
+
+def cantilever_summary(trace, defl, defl_ref, omega_ref):
+    data = np.loadtxt(trace, ndmin=2)
+    omega = oscillation_frequency(data[:, 0], data[:, 1])
+    return (f"LSM_CANTILEVER deflection={defl:.5g} deflection_ref={defl_ref:.5g} "
+            f"err_deflection={abs(defl - defl_ref) / defl_ref:.4g} omega={omega:.5g} "
+            f"omega_ref={omega_ref:.5g} err_omega={abs(omega - omega_ref) / omega_ref:.4g}")
