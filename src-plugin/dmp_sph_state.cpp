@@ -4,8 +4,11 @@
 
 #include "dmp_sph_state.h"
 
+#include "fix_dmp_sph.h"
+
 #include "atom.h"
 #include "error.h"
+#include "modify.h"
 
 using namespace LAMMPS_NS;
 
@@ -39,4 +42,70 @@ DMP::SPHStateIndex DMP::find_sph_state(LAMMPS *lmp, const char *caller)
   s.drho = find_one(lmp, caller, "drho", 0);
   s.vest = find_one(lmp, caller, "vest", 3);
   return s;
+}
+
+int DMP::moving_sph_groupbit(LAMMPS *lmp, int *nfix)
+{
+  int bits = 0, n = 0;
+  for (int i = 0; i < lmp->modify->nfix; i++) {
+    auto *fix = dynamic_cast<FixDMPSPH *>(lmp->modify->fix[i]);
+    if (!fix) continue;
+    n++;
+    if (!fix->is_stationary()) bits |= fix->groupbit;
+  }
+  if (nfix) *nfix = n;
+  return bits;
+}
+
+void DMP::vest_from_v(Atom *atom, const SPHStateIndex &s, int groupbit)
+{
+  double **v = atom->v;
+  double **vest = state_vest(atom, s);
+  const int *mask = atom->mask;
+  for (int i = 0; i < atom->nlocal; i++)
+    if (!(mask[i] & groupbit)) {
+      vest[i][0] = v[i][0];
+      vest[i][1] = v[i][1];
+      vest[i][2] = v[i][2];
+    }
+}
+
+int DMP::pack_rho_vest(Atom *atom, const SPHStateIndex &s, int n, const int *list, double *buf)
+{
+  const double *rho = state_rho(atom, s);
+  double **vest = state_vest(atom, s);
+  int m = 0;
+  for (int k = 0; k < n; k++) {
+    const int j = list[k];
+    buf[m++] = rho[j];
+    buf[m++] = vest[j][0];
+    buf[m++] = vest[j][1];
+    buf[m++] = vest[j][2];
+  }
+  return m;
+}
+
+void DMP::unpack_rho_vest(Atom *atom, const SPHStateIndex &s, int n, int first, const double *buf)
+{
+  double *rho = state_rho(atom, s);
+  double **vest = state_vest(atom, s);
+  int m = 0;
+  for (int i = first; i < first + n; i++) {
+    rho[i] = buf[m++];
+    vest[i][0] = buf[m++];
+    vest[i][1] = buf[m++];
+    vest[i][2] = buf[m++];
+  }
+}
+
+void DMP::check_masses(LAMMPS *lmp, const char *caller)
+{
+  Atom *atom = lmp->atom;
+  if (atom->rmass_flag) return;
+  for (int t = 1; t <= atom->ntypes; t++)
+    if (!atom->mass_setflag[t])
+      lmp->error->all(FLERR,
+                      "{} needs particle masses: type {} has none; set it with 'mass {} <m>' or "
+                      "use an atom style with per-atom mass",
+                      caller, t, t);
 }

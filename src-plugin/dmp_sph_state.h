@@ -35,6 +35,24 @@ namespace DMP {
   // command and the fix property/atom line that defines them.
   SPHStateIndex find_sph_state(LAMMPS *lmp, const char *caller);
 
+  // stops with a named error unless every type has a mass (or atoms carry rmass)
+  void check_masses(LAMMPS *lmp, const char *caller);
+
+  // OR of the group bits of every fix dmp/sph that moves its atoms: those
+  // atoms carry a velocity estimate; all others enter with their velocity
+  // v. nfix, if given, receives the number of fix dmp/sph of any mode.
+  int moving_sph_groupbit(LAMMPS *lmp, int *nfix = nullptr);
+
+  // vest = v for the owned atoms outside groupbit (walls, LSM particles,
+  // atoms under fix move), so one vest array serves every pair style
+  void vest_from_v(Atom *atom, const SPHStateIndex &s, int groupbit);
+
+  // forward communication of rho and vest (4 values per atom) for the
+  // pair styles that read them from ghost atoms
+  int pack_rho_vest(Atom *atom, const SPHStateIndex &s, int n, const int *list, double *buf);
+  void unpack_rho_vest(Atom *atom, const SPHStateIndex &s, int n, int first, const double *buf);
+  static constexpr int RHO_VEST_SIZE = 4;
+
   inline double *state_rho(Atom *atom, const SPHStateIndex &s) { return atom->dvector[s.rho]; }
   inline double *state_drho(Atom *atom, const SPHStateIndex &s) { return atom->dvector[s.drho]; }
   inline double **state_vest(Atom *atom, const SPHStateIndex &s) { return atom->darray[s.vest]; }

@@ -21,6 +21,7 @@
 #include "version.h"
 
 #include "fix_dmp_sph.h"
+#include "pair_dmp_fsi.h"
 #include "pair_dmp_lj42.h"
 #include "pair_dmp_sph.h"
 
@@ -56,6 +57,8 @@ struct StyleEntry {
 const StyleEntry STYLES[] = {
     {PAIR, "dmp/sph", "SPH: Lucy kernel, Tait EOS, Morris viscosity, continuity",
      &create_pair<PairDMPSPH>, nullptr},
+    {PAIR, "dmp/fsi", "fluid-structure coupling: 12-6 repulsion and SPH-like no-slip viscosity",
+     &create_pair<PairDMPFSI>, nullptr},
     {PAIR, "dmp/lj42", "4-2 Lennard-Jones attraction between sticky particles",
      &create_pair<PairDMPLJ42>, nullptr},
     {FIX, "dmp/sph", "SPH velocity-Verlet integration with density and velocity estimate",

@@ -82,8 +82,7 @@ int FixDMPSPH::setmask()
 void FixDMPSPH::init()
 {
   state = DMP::find_sph_state(lmp, "fix dmp/sph");
-  if (!atom->rmass_flag && !atom->mass_setflag)
-    error->all(FLERR, "fix {} dmp/sph needs particle masses: set them with 'mass'", id);
+  DMP::check_masses(lmp, "fix dmp/sph");
   reset_dt();
 }
 

@@ -3,8 +3,8 @@
 
    pair_style dmp/sph. The equations (doc/pair_dmp_sph.md):
 
-     f_i    = sum_j [ -m_i m_j (p_i/rho_i^2 + p_j/rho_j^2)
-                      + 2 mu_ij m_i m_j / (rho_i rho_j) (v_ij . e_ij) ... ]
+     f_i    = sum_j [ -m_i m_j (p_i/rho_i^2 + p_j/rho_j^2) F_ij r_ij
+                      + 2 mu_ij m_i m_j / (rho_i rho_j) F_ij v_ij ]
      drho_i = sum_j m_j (v_ij . r_ij) F_ij
 
    with F_ij = (1/r) dW/dr of the Lucy kernel and v_ij built from the
@@ -21,7 +21,6 @@
 
 #include "dmp_compat.h"
 #include "dmp_sph_kernel.h"
-#include "fix_dmp_sph.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -29,7 +28,6 @@
 #include "error.h"
 #include "force.h"
 #include "memory.h"
-#include "modify.h"
 #include "neigh_list.h"
 #include "neighbor.h"
 #include "update.h"
@@ -217,22 +215,14 @@ void PairDMPSPH::init_style()
 {
   if (domain->dimension != 2 && domain->dimension != 3)
     error->all(FLERR, "pair_style dmp/sph works in 2D or 3D only");
-  if (!atom->rmass_flag && !atom->mass_setflag)
-    error->all(FLERR, "pair_style dmp/sph needs particle masses: set them with 'mass' or use an "
-                      "atom style with per-atom mass");
+  DMP::check_masses(lmp, "pair_style dmp/sph");
   state = DMP::find_sph_state(lmp, "pair_style dmp/sph");
 
   // which atoms carry a velocity estimate: those integrated by a fix
   // dmp/sph that moves them. Every other atom (walls, LSM particles moved
   // by fix nve, ...) enters the viscous term with its current velocity v.
-  vest_groupbit = 0;
   int nsph = 0;
-  for (int i = 0; i < modify->nfix; i++) {
-    auto *fix = dynamic_cast<FixDMPSPH *>(modify->fix[i]);
-    if (!fix) continue;
-    nsph++;
-    if (!fix->is_stationary()) vest_groupbit |= fix->groupbit;
-  }
+  vest_groupbit = DMP::moving_sph_groupbit(lmp, &nsph);
   if (nsph == 0 && comm->me == 0)
     error->warning(FLERR, "pair_style dmp/sph without any fix dmp/sph: densities will not "
                           "evolve and no SPH particle moves with its velocity estimate");
@@ -316,16 +306,7 @@ void PairDMPSPH::prepare_step()
   double *drho = DMP::state_drho(atom, state);
   std::memset(drho, 0, sizeof(double) * nall);
 
-  double **v = atom->v;
-  double **vest = DMP::state_vest(atom, state);
-  const int *mask = atom->mask;
-  for (int i = 0; i < nlocal; i++)
-    if (!(mask[i] & vest_groupbit)) {
-      vest[i][0] = v[i][0];
-      vest[i][1] = v[i][1];
-      vest[i][2] = v[i][2];
-    }
-
+  DMP::vest_from_v(atom, state, vest_groupbit);
   comm_stage = COMM_STATE;
   DMP::forward_comm(comm, this);
 
@@ -333,7 +314,7 @@ void PairDMPSPH::prepare_step()
 
   // ghosts' arrays are only valid after the forward communication
   const double *rho = DMP::state_rho(atom, state);
-  vest = DMP::state_vest(atom, state);
+  double **vest = DMP::state_vest(atom, state);
   double **x = atom->x;
   const int *type = atom->type;
   const double *rmass = atom->rmass;
@@ -464,7 +445,9 @@ void PairDMPSPH::compute(int eflag, int vflag)
   prepare_step();
 
   const int newton = force->newton_pair;
-  const bool ev = evflag && !vflag_fdotr;    // fdotr needs no per-pair tally
+  // tally per pair whenever LAMMPS asks for energy/virial: fdotr covers the
+  // global virial only, per-atom virials (compute stress/atom) need the tally
+  const bool ev = evflag;
   const int mirror = (noslip == NOSLIP_MIRROR);
   // clang-format off
   if (domain->dimension == 2) {
@@ -596,16 +579,7 @@ int PairDMPSPH::pack_forward_comm(int n, int *list_, double *buf, int /*pbc_flag
     }
     return m;
   }
-  const double *rho = DMP::state_rho(atom, state);
-  double **vest = DMP::state_vest(atom, state);
-  for (int k = 0; k < n; k++) {
-    const int j = list_[k];
-    buf[m++] = rho[j];
-    buf[m++] = vest[j][0];
-    buf[m++] = vest[j][1];
-    buf[m++] = vest[j][2];
-  }
-  return m;
+  return DMP::pack_rho_vest(atom, state, n, list_, buf);
 }
 
 void PairDMPSPH::unpack_forward_comm(int n, int first, double *buf)
@@ -619,14 +593,7 @@ void PairDMPSPH::unpack_forward_comm(int n, int first, double *buf)
     }
     return;
   }
-  double *rho = DMP::state_rho(atom, state);
-  double **vest = DMP::state_vest(atom, state);
-  for (int i = first; i < first + n; i++) {
-    rho[i] = buf[m++];
-    vest[i][0] = buf[m++];
-    vest[i][1] = buf[m++];
-    vest[i][2] = buf[m++];
-  }
+  DMP::unpack_rho_vest(atom, state, n, first, buf);
 }
 
 int PairDMPSPH::pack_reverse_comm(int n, int first, double *buf)

@@ -19,4 +19,10 @@ add_executable(test_pair_dmp_sph test_pair_dmp_sph.cpp lammps_fixture.cpp
   $<TARGET_OBJECTS:dmpvalve_styles>)
 target_link_libraries(test_pair_dmp_sph PRIVATE dmpvalve_styles ${LAMMPS_LIBRARY} GTest::gtest MPI::MPI_C)
 add_test(NAME pair_dmp_sph COMMAND test_pair_dmp_sph)
-set_tests_properties(pair_dmp_sph PROPERTIES ENVIRONMENT "OMPI_MCA_plm=isolated;OMPI_MCA_btl_vader_single_copy_mechanism=none")
+# the error-message tests are death tests: each re-executes the binary
+# (threadsafe style, MPI may run threads) and so starts MPI once more,
+# which is where most of the ~15 s go
+set_tests_properties(pair_dmp_sph PROPERTIES
+  ENVIRONMENT "OMPI_MCA_plm=isolated;OMPI_MCA_btl_vader_single_copy_mechanism=none"
+  TIMEOUT 120)
+set_tests_properties(sph_kernel PROPERTIES TIMEOUT 30)

@@ -1,0 +1,295 @@
+/* ----------------------------------------------------------------------
+   dmpvalve - Discrete Multiphysics styles for LAMMPS
+
+   pair_style dmp/fsi. For a fluid particle i and a solid particle j:
+
+     f_i = K [12 (r* / r)^12 - 6 (r* / r)^6] / r^2 r_ij     for r < 2^(1/6) r*
+         + 2 mu m_i m_j / (rho_i rho_j) F_ij v_ij      for r < h
+
+   F_ij = (1/r) dW/dr of the Lucy kernel of support h; v_ij uses the
+   fluid's velocity estimate and the solid's own velocity v (vest = v for
+   every atom no moving fix dmp/sph integrates), so the no-slip force sees
+   the solid where it really is going. Forces are equal and opposite, so
+   momentum passes between fluid and solid and is not lost. The energy is
+   the repulsion shifted by K/4 to vanish at its cutoff (WCA form); the
+   viscous force is dissipative and has none.
+------------------------------------------------------------------------- */
+
+#include "pair_dmp_fsi.h"
+
+#include "dmp_compat.h"
+#include "dmp_sph_kernel.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "force.h"
+#include "memory.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+
+#include <cmath>
+
+using namespace LAMMPS_NS;
+
+static const double TWO_1_6 = 1.122462048309373;    // 2^(1/6)
+static constexpr double COINCIDE = 1.0e-3;
+
+/* ---------------------------------------------------------------------- */
+
+PairDMPFSI::PairDMPFSI(LAMMPS *lmp) : Pair(lmp)
+{
+  restartinfo = 1;
+  comm_forward = DMP::RHO_VEST_SIZE;
+  kwall = rstar = mu = hvisc = rcrep_sq = gradfac = cut = nullptr;
+  vest_groupbit = 0;
+}
+
+PairDMPFSI::~PairDMPFSI()
+{
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(cutsq);
+    for (double **a : {kwall, rstar, mu, hvisc, rcrep_sq, gradfac, cut}) memory->destroy(a);
+  }
+}
+
+void PairDMPFSI::allocate()
+{
+  allocated = 1;
+  const int n = atom->ntypes;
+  memory->create(setflag, n + 1, n + 1, "pair:setflag");
+  for (int i = 1; i <= n; i++)
+    for (int j = i; j <= n; j++) setflag[i][j] = 0;
+  memory->create(cutsq, n + 1, n + 1, "pair:cutsq");
+  memory->create(kwall, n + 1, n + 1, "pair:kwall");
+  memory->create(rstar, n + 1, n + 1, "pair:rstar");
+  memory->create(mu, n + 1, n + 1, "pair:mu");
+  memory->create(hvisc, n + 1, n + 1, "pair:hvisc");
+  memory->create(rcrep_sq, n + 1, n + 1, "pair:rcrep_sq");
+  memory->create(gradfac, n + 1, n + 1, "pair:gradfac");
+  memory->create(cut, n + 1, n + 1, "pair:cut");
+}
+
+void PairDMPFSI::settings(int narg, char **arg)
+{
+  if (narg != 0)
+    error->all(FLERR,
+               "pair_style dmp/fsi takes no arguments, got '{}'; the coefficients go in "
+               "'pair_coeff I J K rstar mu h'",
+               arg[0]);
+}
+
+/* ----------------------------------------------------------------------
+   pair_coeff I J K rstar mu h
+------------------------------------------------------------------------- */
+
+void PairDMPFSI::coeff(int narg, char **arg)
+{
+  if (narg != 6)
+    error->all(FLERR,
+               "pair_coeff for dmp/fsi needs 6 values 'I J K rstar mu h', got {}; example (the "
+               "paper): pair_coeff 1 3 1e-4 1e-4 0.0035 2.5e-4",
+               narg);
+  if (!allocated) allocate();
+  int ilo, ihi, jlo, jhi;
+  utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
+  utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
+  const double k_one = utils::numeric(FLERR, arg[2], false, lmp);
+  const double rs_one = utils::numeric(FLERR, arg[3], false, lmp);
+  const double mu_one = utils::numeric(FLERR, arg[4], false, lmp);
+  const double h_one = utils::numeric(FLERR, arg[5], false, lmp);
+  if (!(k_one >= 0.0))
+    error->all(FLERR, "pair_coeff {} {} for dmp/fsi: repulsion strength K = {} must be >= 0",
+               arg[0], arg[1], k_one);
+  if (!(rs_one > 0.0))
+    error->all(FLERR, "pair_coeff {} {} for dmp/fsi: rstar = {} must be > 0", arg[0], arg[1],
+               rs_one);
+  if (!(mu_one >= 0.0))
+    error->all(FLERR, "pair_coeff {} {} for dmp/fsi: viscosity mu = {} must be >= 0", arg[0],
+               arg[1], mu_one);
+  if (!(h_one > 0.0))
+    error->all(FLERR, "pair_coeff {} {} for dmp/fsi: kernel support h = {} must be > 0", arg[0],
+               arg[1], h_one);
+  int count = 0;
+  for (int i = ilo; i <= ihi; i++)
+    for (int j = MAX(jlo, i); j <= jhi; j++) {
+      kwall[i][j] = k_one;
+      rstar[i][j] = rs_one;
+      mu[i][j] = mu_one;
+      hvisc[i][j] = h_one;
+      setflag[i][j] = 1;
+      count++;
+    }
+  if (count == 0)
+    error->all(FLERR, "pair_coeff {} {} for dmp/fsi selects no type pair with I <= J", arg[0],
+               arg[1]);
+}
+
+void PairDMPFSI::init_style()
+{
+  state = DMP::find_sph_state(lmp, "pair_style dmp/fsi");
+  DMP::check_masses(lmp, "pair_style dmp/fsi");
+  vest_groupbit = DMP::moving_sph_groupbit(lmp);
+  neighbor->request(this, instance_me);
+}
+
+double PairDMPFSI::init_one(int i, int j)
+{
+  if (!setflag[i][j])
+    error->all(FLERR,
+               "pair_style dmp/fsi: no pair_coeff for types {} {}; add 'pair_coeff {} {} K rstar "
+               "mu h' (there is no mixing for fluid-structure coefficients)",
+               i, j, i, j);
+  const double rc = TWO_1_6 * rstar[i][j];
+  rcrep_sq[i][j] = rc * rc;
+  gradfac[i][j] = DMP::lucy_gradfac(domain->dimension, hvisc[i][j]);
+  cut[i][j] = MAX(rc, hvisc[i][j]);
+  for (double **a : {kwall, rstar, mu, hvisc, rcrep_sq, gradfac, cut}) a[j][i] = a[i][j];
+  return cut[i][j];
+}
+
+/* ----------------------------------------------------------------------
+   repulsive 12-6 force over r, and its energy shifted to 0 at the cutoff
+------------------------------------------------------------------------- */
+
+double PairDMPFSI::repulsion(int itype, int jtype, double rsq, double &energy) const
+{
+  energy = 0.0;
+  if (rsq >= rcrep_sq[itype][jtype]) return 0.0;
+  const double s2 = rstar[itype][jtype] * rstar[itype][jtype] / rsq;
+  const double s6 = s2 * s2 * s2;
+  const double k = kwall[itype][jtype];
+  energy = k * (s6 * s6 - s6 + 0.25);
+  return k * (12.0 * s6 * s6 - 6.0 * s6) / rsq;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairDMPFSI::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+
+  DMP::vest_from_v(atom, state, vest_groupbit);
+  DMP::forward_comm(comm, this);
+
+  double **x = atom->x;
+  double **f = atom->f;
+  const double *rho = DMP::state_rho(atom, state);
+  double **vest = DMP::state_vest(atom, state);
+  const int *type = atom->type;
+  const double *rmass = atom->rmass;
+  const double *mass = atom->mass;
+  const int nlocal = atom->nlocal;
+  const int newton = force->newton_pair;
+  const int dim = domain->dimension;
+
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    const int itype = type[i];
+    const double m_i = rmass ? rmass[i] : mass[itype];
+    const int *jlist = list->firstneigh[i];
+    for (int jj = 0; jj < list->numneigh[i]; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const int jtype = type[j];
+      double del[3] = {x[i][0] - x[j][0], x[i][1] - x[j][1], dim == 3 ? x[i][2] - x[j][2] : 0.0};
+      const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
+      if (rsq >= cutsq[itype][jtype]) continue;
+      if (rsq < COINCIDE * COINCIDE * rstar[itype][jtype] * rstar[itype][jtype])
+        error->one(FLERR,
+                   "pair_style dmp/fsi: atoms {} and {} are {} apart, below {} r*: overlapping "
+                   "fluid and solid particles; check the input geometry or reduce the time step",
+                   atom->tag[i], atom->tag[j], sqrt(rsq), COINCIDE);
+
+      double evdwl = 0.0;
+      const double frep = repulsion(itype, jtype, rsq, evdwl);
+
+      double fvisc = 0.0;
+      const double h = hvisc[itype][jtype];
+      if (mu[itype][jtype] > 0.0 && rsq < h * h) {
+        if (!(rho[i] > 0.0) || !(rho[j] > 0.0))
+          error->one(FLERR,
+                     "pair_style dmp/fsi: atom {} or {} has density {} / {}; solid particles need "
+                     "a density too (d_rho, e.g. the fluid's rho0) for the viscous coupling",
+                     atom->tag[i], atom->tag[j], rho[i], rho[j]);
+        const double m_j = rmass ? rmass[j] : mass[jtype];
+        const double dh = h - sqrt(rsq);
+        const double wfd = gradfac[itype][jtype] * dh * dh;
+        fvisc = 2.0 * mu[itype][jtype] * m_i * m_j / (rho[i] * rho[j]) * wfd;
+      }
+
+      double fij[3];
+      for (int d = 0; d < 3; d++) fij[d] = del[d] * frep + (vest[i][d] - vest[j][d]) * fvisc;
+      if (dim == 2) fij[2] = 0.0;
+      for (int d = 0; d < 3; d++) f[i][d] += fij[d];
+      if (newton || j < nlocal)
+        for (int d = 0; d < 3; d++) f[j][d] -= fij[d];
+      if (evflag)
+        ev_tally_xyz(i, j, nlocal, newton, evdwl, 0.0, fij[0], fij[1], fij[2], del[0], del[1],
+                     del[2]);
+    }
+  }
+  if (vflag_fdotr) virial_fdotr_compute();
+}
+
+/* ----------------------------------------------------------------------
+   single(): the conservative repulsion only (the viscous part depends on
+   velocities, which single() does not see)
+------------------------------------------------------------------------- */
+
+double PairDMPFSI::single(int, int, int itype, int jtype, double rsq, double, double factor_lj,
+                          double &fforce)
+{
+  double energy = 0.0;
+  fforce = factor_lj * repulsion(itype, jtype, rsq, energy);
+  return factor_lj * energy;
+}
+
+int PairDMPFSI::pack_forward_comm(int n, int *list_, double *buf, int, int *)
+{
+  return DMP::pack_rho_vest(atom, state, n, list_, buf);
+}
+
+void PairDMPFSI::unpack_forward_comm(int n, int first, double *buf)
+{
+  DMP::unpack_rho_vest(atom, state, n, first, buf);
+}
+
+void PairDMPFSI::write_restart(FILE *fp)
+{
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++) {
+      fwrite(&setflag[i][j], sizeof(int), 1, fp);
+      if (!setflag[i][j]) continue;
+      const double v[4] = {kwall[i][j], rstar[i][j], mu[i][j], hvisc[i][j]};
+      fwrite(v, sizeof(double), 4, fp);
+    }
+}
+
+void PairDMPFSI::read_restart(FILE *fp)
+{
+  allocate();
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++) {
+      if (comm->me == 0) utils::sfread(FLERR, &setflag[i][j], sizeof(int), 1, fp, nullptr, error);
+      MPI_Bcast(&setflag[i][j], 1, MPI_INT, 0, world);
+      if (!setflag[i][j]) continue;
+      double v[4];
+      if (comm->me == 0) utils::sfread(FLERR, v, sizeof(double), 4, fp, nullptr, error);
+      MPI_Bcast(v, 4, MPI_DOUBLE, 0, world);
+      kwall[i][j] = v[0];
+      rstar[i][j] = v[1];
+      mu[i][j] = v[2];
+      hvisc[i][j] = v[3];
+    }
+}
+
+void PairDMPFSI::write_data_all(FILE *fp)
+{
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++)
+      if (setflag[i][j])
+        fprintf(fp, "%d %d %.17g %.17g %.17g %.17g\n", i, j, kwall[i][j], rstar[i][j], mu[i][j],
+                hvisc[i][j]);
+}

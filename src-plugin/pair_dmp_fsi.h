@@ -1,0 +1,56 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   dmpvalve - Discrete Multiphysics styles for LAMMPS
+
+   pair_style dmp/fsi: fluid-structure coupling between SPH particles and
+   Lattice Spring Model (or wall) particles (Baksamawi et al. 2021,
+   section 2.1.3): a repulsive 12-6 force for no penetration plus an
+   SPH-like viscous force for no slip. Doc: doc/pair_dmp_fsi.md
+------------------------------------------------------------------------- */
+
+#ifdef PAIR_CLASS
+// clang-format off
+PairStyle(dmp/fsi,PairDMPFSI);
+// clang-format on
+#else
+
+#ifndef DMP_PAIR_DMP_FSI_H
+#define DMP_PAIR_DMP_FSI_H
+
+#include "dmp_sph_state.h"
+#include "pair.h"
+
+namespace LAMMPS_NS {
+
+class PairDMPFSI : public Pair {
+ public:
+  PairDMPFSI(class LAMMPS *);
+  ~PairDMPFSI() override;
+
+  void compute(int, int) override;
+  void settings(int, char **) override;
+  void coeff(int, char **) override;
+  void init_style() override;
+  double init_one(int, int) override;
+  double single(int, int, int, int, double, double, double, double &) override;
+  void write_restart(FILE *) override;
+  void read_restart(FILE *) override;
+  void write_data_all(FILE *) override;
+  int pack_forward_comm(int, int *, double *, int, int *) override;
+  void unpack_forward_comm(int, int, double *) override;
+
+ protected:
+  double **kwall, **rstar, **mu, **hvisc;    // coefficients as given
+  double **rcrep_sq;                         // (2^(1/6) r*)^2: end of the repulsion
+  double **gradfac;                          // Lucy (1/r) dW/dr = gradfac (h - r)^2
+  double **cut;
+  DMP::SPHStateIndex state;
+  int vest_groupbit;
+
+  void allocate();
+  double repulsion(int itype, int jtype, double rsq, double &energy) const;
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif
