@@ -278,11 +278,9 @@ TEST(PairNoslip, PlainIsDefault)
 }
 
 /* ----------------------------------------------------------------------
-   per-atom virial (compute stress/atom) must sum to the global virial.
-   DISABLED: fails with newton on, where the global virial comes from
-   fdotr and PairDMPSPH::compute() then skips the per-pair tally that the
-   per-atom virial needs (ev = evflag && !vflag_fdotr). Enable with
-   --gtest_also_run_disabled_tests once that is fixed.
+   per-atom virial (compute stress/atom) must sum to the global virial,
+   also with newton on, where the global virial comes from fdotr and the
+   per-pair tally is still needed for the per-atom one
 ------------------------------------------------------------------------- */
 
 class PairVirial : public ::testing::TestWithParam<bool> {};
