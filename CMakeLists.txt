@@ -52,6 +52,7 @@ set(DMP_LAMMPS_DEFS LAMMPS_${_sizes} OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX
 add_library(dmpvalve_styles OBJECT
   src-plugin/dmpvalve_plugin.cpp
   src-plugin/dmp_sph_state.cpp
+  src-plugin/dmp_wall_mirror.cpp
   src-plugin/pair_dmp_sph.cpp
   src-plugin/pair_dmp_lj42.cpp
   src-plugin/pair_dmp_fsi.cpp

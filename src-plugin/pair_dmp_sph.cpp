@@ -21,6 +21,7 @@
 
 #include "dmp_compat.h"
 #include "dmp_sph_kernel.h"
+#include "dmp_wall_mirror.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -34,7 +35,6 @@
 
 #include <cmath>
 #include <cstring>
-#include <utility>
 
 using namespace LAMMPS_NS;
 
@@ -53,8 +53,6 @@ template <int DIM, int MIRROR> struct Layout {
 };
 constexpr int MAX_STRIDE = Layout<3, 1>::STRIDE;
 
-// what the forward and reverse communication currently carry
-enum { COMM_STATE, COMM_MIRROR, COMM_DRHO, COMM_WALLSUM };
 }    // namespace
 
 /* ---------------------------------------------------------------------- */
@@ -64,13 +62,10 @@ PairDMPSPH::PairDMPSPH(LAMMPS *lmp) : Pair(lmp)
   restartinfo = 1;
   single_enable = 0;
   one_coeff = 0;
-  comm_forward = 4;    // rho and vest; or the 3 mirrored wall velocities
-  comm_reverse = 4;    // drho; or the wall's Shepard sums (3 + 1)
-  comm_stage = COMM_STATE;
+  comm_forward = MAX(DMP::RHO_VEST_SIZE, DMP::WallMirror::FORWARD_SIZE);
+  comm_reverse = MAX(1, DMP::WallMirror::REVERSE_SIZE);    // drho, or the mirror's sums
   noslip = NOSLIP_PLAIN;
-  uvisc = wallsum = nullptr;
-  nmax_wall = 0;
-  wallpairs_stale = 1;
+  mirror = new DMP::WallMirror(lmp);
   rho0 = c0 = tait_b = nullptr;
   has_eos = nullptr;
   rho0_ij = c0_ij = mu = cut = gradfac = nullptr;
@@ -86,8 +81,7 @@ PairDMPSPH::PairDMPSPH(LAMMPS *lmp) : Pair(lmp)
 PairDMPSPH::~PairDMPSPH()
 {
   memory->destroy(packed);
-  memory->destroy(uvisc);
-  memory->destroy(wallsum);
+  delete mirror;
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(cutsq);
@@ -227,7 +221,7 @@ void PairDMPSPH::init_style()
     error->warning(FLERR, "pair_style dmp/sph without any fix dmp/sph: densities will not "
                           "evolve and no SPH particle moves with its velocity estimate");
 
-  wallpairs_stale = 1;
+  mirror->invalidate();
   neighbor->request(this, instance_me);
 }
 
@@ -307,10 +301,10 @@ void PairDMPSPH::prepare_step()
   std::memset(drho, 0, sizeof(double) * nall);
 
   DMP::vest_from_v(atom, state, vest_groupbit);
-  comm_stage = COMM_STATE;
   DMP::forward_comm(comm, this);
 
-  if (noslip == NOSLIP_MIRROR) mirror_wall_velocities();
+  // walls: the SPH atoms no moving fix dmp/sph integrates
+  if (noslip == NOSLIP_MIRROR) mirror->compute(this, list, cut, has_eos, vest_groupbit, state);
 
   // ghosts' arrays are only valid after the forward communication
   const double *rho = DMP::state_rho(atom, state);
@@ -352,89 +346,8 @@ void PairDMPSPH::prepare_step()
     }
     p[2 * dim + 2] = m;
     if (mirror)
-      for (int d = 0; d < dim; d++) p[2 * dim + 3 + d] = uvisc[i][d];
+      for (int d = 0; d < dim; d++) p[2 * dim + 3 + d] = this->mirror->uvisc[i][d];
   }
-}
-
-/* ----------------------------------------------------------------------
-   noslip mirror (Adami, Hu & Adams 2012): a wall particle w enters the
-   viscous term with u_w = 2 v_w - v~_w, where v~_w = sum_f vest_f W_wf /
-   sum_f W_wf is the fluid velocity interpolated at w (Shepard). The
-   velocity field then changes sign across the wall surface, which puts
-   the no-slip point on the surface instead of somewhere inside the wall
-   layers. Walls are the SPH atoms that no moving fix dmp/sph integrates.
-   Only fluid-wall pairs are visited: they are collected once per
-   neighbour list build.
-------------------------------------------------------------------------- */
-
-void PairDMPSPH::mirror_wall_velocities()
-{
-  const int nlocal = atom->nlocal;
-  const int nall = nlocal + atom->nghost;
-  const int dim = domain->dimension;
-  const int newton = force->newton_pair;
-  const int *mask = atom->mask;
-  const int *type = atom->type;
-  double **x = atom->x;
-  double **v = atom->v;
-  double **vest = DMP::state_vest(atom, state);
-
-  if (atom->nmax > nmax_wall) {
-    nmax_wall = atom->nmax;
-    memory->destroy(uvisc);
-    memory->destroy(wallsum);
-    memory->create(uvisc, nmax_wall, 3, "pair:uvisc");
-    memory->create(wallsum, nmax_wall, 4, "pair:wallsum");
-  }
-
-  auto is_wall = [&](int k) { return has_eos[type[k]] && !(mask[k] & vest_groupbit); };
-  auto is_fluid = [&](int k) { return has_eos[type[k]] && (mask[k] & vest_groupbit); };
-
-  if (neighbor->ago == 0 || wallpairs_stale) {
-    wallpairs.clear();
-    for (int ii = 0; ii < list->inum; ii++) {
-      const int i = list->ilist[ii];
-      const int *jlist = list->firstneigh[i];
-      for (int jj = 0; jj < list->numneigh[i]; jj++) {
-        const int j = jlist[jj] & NEIGHMASK;
-        if ((is_wall(i) && is_fluid(j)) || (is_fluid(i) && is_wall(j))) {
-          wallpairs.push_back(i);
-          wallpairs.push_back(j);
-        }
-      }
-    }
-    wallpairs_stale = 0;
-  }
-
-  for (int i = 0; i < nall; i++) wallsum[i][0] = wallsum[i][1] = wallsum[i][2] = wallsum[i][3] = 0.0;
-
-  for (size_t k = 0; k < wallpairs.size(); k += 2) {
-    int w = wallpairs[k], f = wallpairs[k + 1];
-    if (!is_wall(w)) std::swap(w, f);
-    if (!newton && w >= nlocal) continue;    // its owner has the pair too
-    double rsq = 0.0;
-    for (int d = 0; d < dim; d++) {
-      const double del = x[w][d] - x[f][d];
-      rsq += del * del;
-    }
-    const double h = cut[type[w]][type[f]];
-    if (rsq >= h * h) continue;
-    const double wgt = DMP::lucy_w(dim, std::sqrt(rsq), h);
-    for (int d = 0; d < dim; d++) wallsum[w][d] += wgt * vest[f][d];
-    wallsum[w][3] += wgt;
-  }
-  if (newton) {
-    comm_stage = COMM_WALLSUM;
-    DMP::reverse_comm(comm, this);
-  }
-
-  for (int i = 0; i < nlocal; i++) {
-    for (int d = 0; d < 3; d++) uvisc[i][d] = vest[i][d];
-    if (is_wall(i) && wallsum[i][3] > 0.0)
-      for (int d = 0; d < dim; d++) uvisc[i][d] = 2.0 * v[i][d] - wallsum[i][d] / wallsum[i][3];
-  }
-  comm_stage = COMM_MIRROR;
-  DMP::forward_comm(comm, this);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -469,10 +382,7 @@ void PairDMPSPH::compute(int eflag, int vflag)
   }
   // clang-format on
 
-  if (newton) {
-    comm_stage = COMM_DRHO;
-    DMP::reverse_comm(comm, this);
-  }
+  if (newton) DMP::reverse_comm(comm, this);
   if (vflag_fdotr) virial_fdotr_compute();
 }
 
@@ -569,56 +479,34 @@ template <int DIM, int NEWTON, int UNIFORM, int MIRROR> void PairDMPSPH::eval(co
 
 int PairDMPSPH::pack_forward_comm(int n, int *list_, double *buf, int /*pbc_flag*/, int * /*pbc*/)
 {
-  int m = 0;
-  if (comm_stage == COMM_MIRROR) {
-    for (int k = 0; k < n; k++) {
-      const int j = list_[k];
-      buf[m++] = uvisc[j][0];
-      buf[m++] = uvisc[j][1];
-      buf[m++] = uvisc[j][2];
-    }
-    return m;
-  }
+  if (mirror->comm_active()) return mirror->pack_forward(n, list_, buf);
   return DMP::pack_rho_vest(atom, state, n, list_, buf);
 }
 
 void PairDMPSPH::unpack_forward_comm(int n, int first, double *buf)
 {
-  int m = 0;
-  if (comm_stage == COMM_MIRROR) {
-    for (int i = first; i < first + n; i++) {
-      uvisc[i][0] = buf[m++];
-      uvisc[i][1] = buf[m++];
-      uvisc[i][2] = buf[m++];
-    }
-    return;
-  }
-  DMP::unpack_rho_vest(atom, state, n, first, buf);
+  if (mirror->comm_active())
+    mirror->unpack_forward(n, first, buf);
+  else
+    DMP::unpack_rho_vest(atom, state, n, first, buf);
 }
 
 int PairDMPSPH::pack_reverse_comm(int n, int first, double *buf)
 {
-  int m = 0;
-  if (comm_stage == COMM_WALLSUM) {
-    for (int i = first; i < first + n; i++)
-      for (int k = 0; k < 4; k++) buf[m++] = wallsum[i][k];
-    return m;
-  }
+  if (mirror->comm_active()) return mirror->pack_reverse(n, first, buf);
   const double *drho = DMP::state_drho(atom, state);
-  for (int i = first; i < first + n; i++) buf[m++] = drho[i];
-  return m;
+  for (int i = 0; i < n; i++) buf[i] = drho[first + i];
+  return n;
 }
 
 void PairDMPSPH::unpack_reverse_comm(int n, int *list_, double *buf)
 {
-  int m = 0;
-  if (comm_stage == COMM_WALLSUM) {
-    for (int k = 0; k < n; k++)
-      for (int c = 0; c < 4; c++) wallsum[list_[k]][c] += buf[m++];
+  if (mirror->comm_active()) {
+    mirror->unpack_reverse(n, list_, buf);
     return;
   }
   double *drho = DMP::state_drho(atom, state);
-  for (int k = 0; k < n; k++) drho[list_[k]] += buf[m++];
+  for (int k = 0; k < n; k++) drho[list_[k]] += buf[k];
 }
 
 /* ---------------------------------------------------------------------- */
@@ -674,5 +562,5 @@ void PairDMPSPH::write_data_all(FILE *fp)
 double PairDMPSPH::memory_usage()
 {
   return Pair::memory_usage() + (double) nmax_packed * MAX_STRIDE * sizeof(double) +
-      (double) nmax_wall * 7 * sizeof(double) + (double) wallpairs.capacity() * sizeof(int);
+      mirror->memory_usage();
 }

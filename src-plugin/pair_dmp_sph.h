@@ -19,7 +19,11 @@ PairStyle(dmp/sph,PairDMPSPH);
 #include "dmp_sph_state.h"
 #include "pair.h"
 
-#include <vector>
+namespace LAMMPS_NS {
+namespace DMP {
+  class WallMirror;
+}
+}    // namespace LAMMPS_NS
 
 namespace LAMMPS_NS {
 
@@ -68,17 +72,10 @@ class PairDMPSPH : public Pair {
   double *packed;
   int nmax_packed;
 
-  // noslip mirror: fluid-wall pairs of the current neighbour list, the
-  // Shepard sums at wall particles and the velocity of the viscous term
-  std::vector<int> wallpairs;
-  int wallpairs_stale;
-  double **wallsum, **uvisc;
-  int nmax_wall;
-  int comm_stage;    // which fields pack/unpack_*_comm move
+  DMP::WallMirror *mirror;    // noslip mirror: wall velocities of the viscous term
 
   void allocate();
   void prepare_step();
-  void mirror_wall_velocities();
   template <int DIM, int NEWTON, int UNIFORM, int MIRROR> void eval(bool);
 };
 

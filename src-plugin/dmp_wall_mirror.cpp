@@ -1,0 +1,142 @@
+/* ----------------------------------------------------------------------
+   dmpvalve - Discrete Multiphysics styles for LAMMPS
+------------------------------------------------------------------------- */
+
+#include "dmp_wall_mirror.h"
+
+#include "dmp_compat.h"
+#include "dmp_sph_kernel.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "force.h"
+#include "memory.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "pair.h"
+
+#include <cmath>
+#include <utility>
+
+using namespace LAMMPS_NS;
+using namespace DMP;
+
+WallMirror::WallMirror(LAMMPS *lmp) :
+    Pointers(lmp), uvisc(nullptr), stage(IDLE), stale(1), nmax(0), wallsum(nullptr)
+{
+}
+
+WallMirror::~WallMirror()
+{
+  memory->destroy(uvisc);
+  memory->destroy(wallsum);
+}
+
+void WallMirror::compute(Pair *pair, NeighList *list, double **support, const int *takes_part,
+                         int fluid_groupbit, const SPHStateIndex &state)
+{
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  const int dim = domain->dimension;
+  const int newton = force->newton_pair;
+  const int *mask = atom->mask;
+  const int *type = atom->type;
+  double **x = atom->x;
+  double **v = atom->v;
+  double **vest = state_vest(atom, state);
+
+  if (atom->nmax > nmax) {
+    nmax = atom->nmax;
+    memory->destroy(uvisc);
+    memory->destroy(wallsum);
+    memory->create(uvisc, nmax, 3, "dmp:uvisc");
+    memory->create(wallsum, nmax, 4, "dmp:wallsum");
+  }
+
+  auto is_wall = [&](int k) { return takes_part[type[k]] && !(mask[k] & fluid_groupbit); };
+  auto is_fluid = [&](int k) { return takes_part[type[k]] && (mask[k] & fluid_groupbit); };
+
+  // the fluid-wall pairs change only when the list is rebuilt
+  if (neighbor->ago == 0 || stale) {
+    wallpairs.clear();
+    for (int ii = 0; ii < list->inum; ii++) {
+      const int i = list->ilist[ii];
+      const int *jlist = list->firstneigh[i];
+      for (int jj = 0; jj < list->numneigh[i]; jj++) {
+        const int j = jlist[jj] & NEIGHMASK;
+        if ((is_wall(i) && is_fluid(j)) || (is_fluid(i) && is_wall(j))) {
+          wallpairs.push_back(i);
+          wallpairs.push_back(j);
+        }
+      }
+    }
+    stale = 0;
+  }
+
+  for (int i = 0; i < nall; i++) wallsum[i][0] = wallsum[i][1] = wallsum[i][2] = wallsum[i][3] = 0.0;
+
+  for (size_t k = 0; k < wallpairs.size(); k += 2) {
+    int w = wallpairs[k], f = wallpairs[k + 1];
+    if (!is_wall(w)) std::swap(w, f);
+    if (!newton && w >= nlocal) continue;    // with newton off its owner has the pair too
+    double rsq = 0.0;
+    for (int d = 0; d < dim; d++) {
+      const double del = x[w][d] - x[f][d];
+      rsq += del * del;
+    }
+    const double h = support[type[w]][type[f]];
+    if (rsq >= h * h) continue;
+    const double wgt = lucy_w(dim, std::sqrt(rsq), h);
+    for (int d = 0; d < dim; d++) wallsum[w][d] += wgt * vest[f][d];
+    wallsum[w][3] += wgt;
+  }
+  if (newton) {
+    stage = REVERSE;
+    DMP::reverse_comm(comm, pair);
+  }
+
+  for (int i = 0; i < nlocal; i++) {
+    for (int d = 0; d < 3; d++) uvisc[i][d] = vest[i][d];
+    if (is_wall(i) && wallsum[i][3] > 0.0)
+      for (int d = 0; d < dim; d++) uvisc[i][d] = 2.0 * v[i][d] - wallsum[i][d] / wallsum[i][3];
+  }
+  stage = FORWARD;
+  DMP::forward_comm(comm, pair);
+  stage = IDLE;
+}
+
+int WallMirror::pack_forward(int n, const int *list, double *buf) const
+{
+  int m = 0;
+  for (int k = 0; k < n; k++)
+    for (int d = 0; d < 3; d++) buf[m++] = uvisc[list[k]][d];
+  return m;
+}
+
+void WallMirror::unpack_forward(int n, int first, const double *buf)
+{
+  int m = 0;
+  for (int i = first; i < first + n; i++)
+    for (int d = 0; d < 3; d++) uvisc[i][d] = buf[m++];
+}
+
+int WallMirror::pack_reverse(int n, int first, double *buf) const
+{
+  int m = 0;
+  for (int i = first; i < first + n; i++)
+    for (int c = 0; c < 4; c++) buf[m++] = wallsum[i][c];
+  return m;
+}
+
+void WallMirror::unpack_reverse(int n, const int *list, const double *buf)
+{
+  int m = 0;
+  for (int k = 0; k < n; k++)
+    for (int c = 0; c < 4; c++) wallsum[list[k]][c] += buf[m++];
+}
+
+double WallMirror::memory_usage() const
+{
+  return (double) nmax * 7 * sizeof(double) + (double) wallpairs.capacity() * sizeof(int);
+}
