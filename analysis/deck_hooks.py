@@ -25,3 +25,10 @@ def cantilever_summary(root, trace, defl, defl_ref, omega_ref):
         sys.path.insert(0, root)
     from analysis.validate import cantilever_summary as summary
     return summary(trace, defl, defl_ref, omega_ref)
+
+
+def fsi_box_summary(root, dump, nb):
+    if root not in sys.path:
+        sys.path.insert(0, root)
+    from analysis.validate import crossings_summary
+    return crossings_summary(dump, nb)

@@ -26,6 +26,8 @@ def read_dump(path):
 
 
 def analytic(flow, y, t, L, nu, drive):
+    """The series solution of a channel deck; 'fsi_couette' etc. name their base flow last."""
+    flow = flow.split("_")[-1]
     if flow == "poiseuille":
         return flows.poiseuille_startup(y, t, L, nu, drive)
     if flow == "couette":
@@ -84,7 +86,7 @@ def hydrostatic_summary(dump, res, rho0, c0, g, H, dx):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("flow", choices=["poiseuille", "couette"])
+    ap.add_argument("flow", choices=["poiseuille", "couette", "fsi_couette"])
     ap.add_argument("out", help="folder holding the deck's dumps")
     ap.add_argument("--res", type=int, nargs="+", required=True)
     ap.add_argument("--L", type=float, default=1e-3)
@@ -147,3 +149,51 @@ def cantilever_summary(trace, defl, defl_ref, omega_ref):
     return (f"LSM_CANTILEVER deflection={defl:.5g} deflection_ref={defl_ref:.5g} "
             f"err_deflection={abs(defl - defl_ref) / defl_ref:.4g} omega={omega:.5g} "
             f"omega_ref={omega_ref:.5g} err_omega={abs(omega - omega_ref) / omega_ref:.4g}")
+
+
+def read_dump_frames(path):
+    """All frames of a LAMMPS text dump: list of (timestep, box bounds, columns dict)."""
+    frames = []
+    with open(path) as fh:
+        lines = fh.readlines()
+    k = 0
+    while k < len(lines):
+        if lines[k].startswith("ITEM: TIMESTEP"):
+            step = int(lines[k + 1])
+            natoms = int(lines[k + 3])
+            bounds = np.array([[float(v) for v in lines[k + 5 + d].split()[:2]] for d in range(3)])
+            names = lines[k + 8].split()[2:]
+            data = np.loadtxt(lines[k + 9:k + 9 + natoms], ndmin=2)
+            frames.append((step, bounds, {n: data[:, i] for i, n in enumerate(names)}))
+            k += 9 + natoms
+        else:
+            k += 1
+    return frames
+
+
+def fluid_inside_body(frame, body_type=2, fluid_type=1):
+    """Fluid particles inside the polygon of a square lattice body's outer particles.
+
+    The body is unwrapped around its first particle (periodic box); its boundary
+    is the convex hull of its particles (a square body stays convex). Fluid
+    positions are taken as the periodic image nearest to the body's centre.
+    """
+    from matplotlib.path import Path
+    from scipy.spatial import ConvexHull
+
+    _, bounds, d = frame
+    length = bounds[:2, 1] - bounds[:2, 0]
+    xy = np.column_stack([d["x"], d["y"]])
+    body = xy[d["type"] == body_type]
+    body = body[0] + (body - body[0]) - length * np.rint((body - body[0]) / length)
+    centre = body.mean(axis=0)
+    fluid = xy[d["type"] == fluid_type]
+    fluid = centre + (fluid - centre) - length * np.rint((fluid - centre) / length)
+    hull = Path(body[ConvexHull(body).vertices])
+    return int(np.count_nonzero(hull.contains_points(fluid)))
+
+
+def crossings_summary(dump, nb):
+    frames = read_dump_frames(dump)
+    counts = [fluid_inside_body(f) for f in frames]
+    return f"crossed_max={max(counts)} frames={len(frames)} body_side={nb}"

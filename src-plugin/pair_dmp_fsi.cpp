@@ -19,6 +19,7 @@
 
 #include "dmp_compat.h"
 #include "dmp_sph_kernel.h"
+#include "dmp_wall_mirror.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -30,6 +31,7 @@
 #include "neighbor.h"
 
 #include <cmath>
+#include <cstring>
 
 using namespace LAMMPS_NS;
 
@@ -41,14 +43,20 @@ static constexpr double COINCIDE = 1.0e-3;
 PairDMPFSI::PairDMPFSI(LAMMPS *lmp) : Pair(lmp)
 {
   restartinfo = 1;
-  comm_forward = DMP::RHO_VEST_SIZE;
+  comm_forward = MAX(DMP::RHO_VEST_SIZE, DMP::WallMirror::FORWARD_SIZE);
+  comm_reverse = DMP::WallMirror::REVERSE_SIZE;
   kwall = rstar = mu = hvisc = rcrep_sq = gradfac = cut = nullptr;
+  takes_part = nullptr;
   vest_groupbit = 0;
+  noslip = NOSLIP_PLAIN;
+  mirror = new DMP::WallMirror(lmp);
 }
 
 PairDMPFSI::~PairDMPFSI()
 {
+  delete mirror;
   if (allocated) {
+    memory->destroy(takes_part);
     memory->destroy(setflag);
     memory->destroy(cutsq);
     for (double **a : {kwall, rstar, mu, hvisc, rcrep_sq, gradfac, cut}) memory->destroy(a);
@@ -70,14 +78,20 @@ void PairDMPFSI::allocate()
   memory->create(rcrep_sq, n + 1, n + 1, "pair:rcrep_sq");
   memory->create(gradfac, n + 1, n + 1, "pair:gradfac");
   memory->create(cut, n + 1, n + 1, "pair:cut");
+  memory->create(takes_part, n + 1, "pair:takes_part");
 }
 
 void PairDMPFSI::settings(int narg, char **arg)
 {
-  if (narg != 0)
+  noslip = NOSLIP_PLAIN;
+  if (narg == 2 && strcmp(arg[0], "noslip") == 0 && strcmp(arg[1], "plain") == 0)
+    noslip = NOSLIP_PLAIN;
+  else if (narg == 2 && strcmp(arg[0], "noslip") == 0 && strcmp(arg[1], "mirror") == 0)
+    noslip = NOSLIP_MIRROR;
+  else if (narg != 0)
     error->all(FLERR,
-               "pair_style dmp/fsi takes no arguments, got '{}'; the coefficients go in "
-               "'pair_coeff I J K rstar mu h'",
+               "pair_style dmp/fsi: unexpected arguments starting at '{}'; the only keyword is "
+               "'noslip plain|mirror' (the coefficients go in 'pair_coeff I J K rstar mu h')",
                arg[0]);
 }
 
@@ -132,6 +146,12 @@ void PairDMPFSI::init_style()
   state = DMP::find_sph_state(lmp, "pair_style dmp/fsi");
   DMP::check_masses(lmp, "pair_style dmp/fsi");
   vest_groupbit = DMP::moving_sph_groupbit(lmp);
+  for (int t = 1; t <= atom->ntypes; t++) {
+    takes_part[t] = 0;
+    for (int u = 1; u <= atom->ntypes; u++)
+      if (setflag[MIN(t, u)][MAX(t, u)]) takes_part[t] = 1;
+  }
+  mirror->invalidate();
   neighbor->request(this, instance_me);
 }
 
@@ -173,11 +193,13 @@ void PairDMPFSI::compute(int eflag, int vflag)
 
   DMP::vest_from_v(atom, state, vest_groupbit);
   DMP::forward_comm(comm, this);
+  // solids: every atom of these type pairs that no moving fix dmp/sph integrates
+  if (noslip == NOSLIP_MIRROR) mirror->compute(this, list, hvisc, takes_part, vest_groupbit, state);
 
   double **x = atom->x;
   double **f = atom->f;
   const double *rho = DMP::state_rho(atom, state);
-  double **vest = DMP::state_vest(atom, state);
+  double **uvel = (noslip == NOSLIP_MIRROR) ? mirror->uvisc : DMP::state_vest(atom, state);
   const int *type = atom->type;
   const double *rmass = atom->rmass;
   const double *mass = atom->mass;
@@ -220,7 +242,7 @@ void PairDMPFSI::compute(int eflag, int vflag)
       }
 
       double fij[3];
-      for (int d = 0; d < 3; d++) fij[d] = del[d] * frep + (vest[i][d] - vest[j][d]) * fvisc;
+      for (int d = 0; d < 3; d++) fij[d] = del[d] * frep + (uvel[i][d] - uvel[j][d]) * fvisc;
       if (dim == 2) fij[2] = 0.0;
       for (int d = 0; d < 3; d++) f[i][d] += fij[d];
       if (newton || j < nlocal)
@@ -248,12 +270,28 @@ double PairDMPFSI::single(int, int, int itype, int jtype, double rsq, double, do
 
 int PairDMPFSI::pack_forward_comm(int n, int *list_, double *buf, int, int *)
 {
+  if (mirror->comm_active()) return mirror->pack_forward(n, list_, buf);
   return DMP::pack_rho_vest(atom, state, n, list_, buf);
 }
 
 void PairDMPFSI::unpack_forward_comm(int n, int first, double *buf)
 {
-  DMP::unpack_rho_vest(atom, state, n, first, buf);
+  if (mirror->comm_active())
+    mirror->unpack_forward(n, first, buf);
+  else
+    DMP::unpack_rho_vest(atom, state, n, first, buf);
+}
+
+// reverse communication carries only the mirror's Shepard sums: this
+// style has no per-atom accumulator of its own besides forces
+int PairDMPFSI::pack_reverse_comm(int n, int first, double *buf)
+{
+  return mirror->pack_reverse(n, first, buf);
+}
+
+void PairDMPFSI::unpack_reverse_comm(int n, int *list_, double *buf)
+{
+  mirror->unpack_reverse(n, list_, buf);
 }
 
 void PairDMPFSI::write_restart(FILE *fp)

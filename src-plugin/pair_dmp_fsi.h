@@ -20,6 +20,12 @@ PairStyle(dmp/fsi,PairDMPFSI);
 #include "pair.h"
 
 namespace LAMMPS_NS {
+namespace DMP {
+  class WallMirror;
+}
+}    // namespace LAMMPS_NS
+
+namespace LAMMPS_NS {
 
 class PairDMPFSI : public Pair {
  public:
@@ -37,14 +43,20 @@ class PairDMPFSI : public Pair {
   void write_data_all(FILE *) override;
   int pack_forward_comm(int, int *, double *, int, int *) override;
   void unpack_forward_comm(int, int, double *) override;
+  int pack_reverse_comm(int, int, double *) override;
+  void unpack_reverse_comm(int, int *, double *) override;
 
  protected:
   double **kwall, **rstar, **mu, **hvisc;    // coefficients as given
   double **rcrep_sq;                         // (2^(1/6) r*)^2: end of the repulsion
   double **gradfac;                          // Lucy (1/r) dW/dr = gradfac (h - r)^2
   double **cut;
+  int *takes_part;    // types that appear in a dmp/fsi pair_coeff
   DMP::SPHStateIndex state;
   int vest_groupbit;
+  enum { NOSLIP_PLAIN, NOSLIP_MIRROR };
+  int noslip;
+  DMP::WallMirror *mirror;
 
   void allocate();
   double repulsion(int itype, int jtype, double rsq, double &energy) const;

@@ -72,6 +72,7 @@ PairDMPSPH::PairDMPSPH(LAMMPS *lmp) : Pair(lmp)
   uniform = 0;
   uni_h = uni_mu = uni_gf = 0.0;
   vest_groupbit = 0;
+  no_sph_fix = 0;
   packed = nullptr;
   nmax_packed = 0;
 }
@@ -217,10 +218,7 @@ void PairDMPSPH::init_style()
   // by fix nve, ...) enters the viscous term with its current velocity v.
   int nsph = 0;
   vest_groupbit = DMP::moving_sph_groupbit(lmp, &nsph);
-  if (nsph == 0 && comm->me == 0)
-    error->warning(FLERR, "pair_style dmp/sph without any fix dmp/sph: densities will not "
-                          "evolve and no SPH particle moves with its velocity estimate");
-
+  no_sph_fix = (nsph == 0);
   mirror->invalidate();
   neighbor->request(this, instance_me);
 }
@@ -270,6 +268,12 @@ double PairDMPSPH::init_one(int i, int j)
 
 void PairDMPSPH::setup()
 {
+  // warned here, at the start of a run, not at every init (create_bonds,
+  // write_data, ... also init the pair style, before the fixes exist)
+  if (no_sph_fix && comm->me == 0)
+    error->warning(FLERR, "pair_style dmp/sph without any fix dmp/sph: densities will not "
+                          "evolve and no SPH particle moves with its velocity estimate");
+
   uniform = 1;
   uni_h = uni_mu = uni_gf = -1.0;
   for (int i = 1; i <= atom->ntypes; i++)

@@ -66,6 +66,7 @@ class PairDMPSPH : public Pair {
 
   DMP::SPHStateIndex state;
   int vest_groupbit;    // atoms integrated by a non-stationary fix dmp/sph
+  int no_sph_fix;       // no fix dmp/sph at all: warn when a run starts
 
   // per-atom packed copy of what the pair loop reads (owned + ghost),
   // refreshed once per step so the inner loop touches one cache line per j
