@@ -6,7 +6,9 @@
 cmake_minimum_required(VERSION 3.16)
 project(dmpvalve VERSION 0.1.0 LANGUAGES C CXX)
 
-set(CMAKE_CXX_STANDARD 11)
+if(NOT DEFINED CMAKE_CXX_STANDARD)
+  set(CMAKE_CXX_STANDARD 11)    # LAMMPS 2021; newer trees may need -DCMAKE_CXX_STANDARD=17
+endif()
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE)
@@ -63,8 +65,8 @@ target_link_libraries(dmpvalve_styles PUBLIC MPI::MPI_C)
 target_compile_options(dmpvalve_styles PRIVATE -Wall -Wextra -Wno-unused-parameter)
 
 # The plugin links no LAMMPS library: its LAMMPS symbols resolve against
-# the lmp that loads it (Debian's liblammps.so.0, or a static lmp built
-# with PLUGIN, which exports them).
+# the LAMMPS that loads it (Debian's liblammps.so.0, or the shared
+# liblammps of a build with PLUGIN: 'plugin load' needs a shared library).
 add_library(dmpvalveplugin MODULE $<TARGET_OBJECTS:dmpvalve_styles>)
 set_target_properties(dmpvalveplugin PROPERTIES PREFIX "" SUFFIX ".so"
   LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}")

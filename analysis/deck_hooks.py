@@ -32,3 +32,12 @@ def fsi_box_summary(root, dump, nb):
         sys.path.insert(0, root)
     from analysis.validate import crossings_summary
     return crossings_summary(dump, nb)
+
+
+def largest_cluster(root, dump):
+    if root not in sys.path:
+        sys.path.insert(0, root)
+    from analysis.validate import read_dump
+    import numpy as np
+    ids = read_dump(dump)["c_clus"].astype(int)
+    return int(np.bincount(ids).max())

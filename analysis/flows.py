@@ -37,7 +37,7 @@ def main(argv=None):
     ap.add_argument("--L", type=float, default=1e-3)
     ap.add_argument("--nu", type=float, default=1e-6)
     ap.add_argument("--F", type=float, default=1e-4, help="body force per mass (Poiseuille)")
-    ap.add_argument("--V0", type=float, default=1e-5, help="plate speed (Couette)")
+    ap.add_argument("--V0", type=float, default=2.5e-5, help="plate speed (Couette)")
     ap.add_argument("--tstar", type=float, default=0.1, help="nu t / L^2")
     ap.add_argument("--n", type=int, default=21, help="number of y points")
     a = ap.parse_args(argv)

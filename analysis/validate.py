@@ -84,23 +84,6 @@ def hydrostatic_summary(dump, res, rho0, c0, g, H, dx):
     return f"HYDROSTATIC res={res} err_p={err:.5g} residual_speed={vmax:.3g}"
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("flow", choices=["poiseuille", "couette", "fsi_couette"])
-    ap.add_argument("out", help="folder holding the deck's dumps")
-    ap.add_argument("--res", type=int, nargs="+", required=True)
-    ap.add_argument("--L", type=float, default=1e-3)
-    ap.add_argument("--nu", type=float, default=1e-6)
-    ap.add_argument("--drive", type=float, default=None,
-                    help="F per mass (Poiseuille, default 1e-4) or V0 (Couette, default 2.5e-5)")
-    a = ap.parse_args(argv)
-    drive = a.drive if a.drive is not None else (1e-4 if a.flow == "poiseuille" else 2.5e-5)
-    for r in a.res:
-        print(channel_summary(a.flow, a.out, r, a.L, a.nu, drive))
-
-
-if __name__ == "__main__":
-    main()
 
 
 def lattice_keys(lattice_dump, dx):
@@ -197,3 +180,22 @@ def crossings_summary(dump, nb):
     frames = read_dump_frames(dump)
     counts = [fluid_inside_body(f) for f in frames]
     return f"crossed_max={max(counts)} frames={len(frames)} body_side={nb}"
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("flow", choices=["poiseuille", "couette", "fsi_couette"])
+    ap.add_argument("out", help="folder holding the deck's dumps")
+    ap.add_argument("--res", type=int, nargs="+", required=True)
+    ap.add_argument("--L", type=float, default=1e-3)
+    ap.add_argument("--nu", type=float, default=1e-6)
+    ap.add_argument("--drive", type=float, default=None,
+                    help="F per mass (Poiseuille, default 1e-4) or V0 (Couette, default 2.5e-5)")
+    a = ap.parse_args(argv)
+    drive = a.drive if a.drive is not None else (1e-4 if a.flow == "poiseuille" else 2.5e-5)
+    for r in a.res:
+        print(channel_summary(a.flow, a.out, r, a.L, a.nu, drive))
+
+
+if __name__ == "__main__":
+    main()

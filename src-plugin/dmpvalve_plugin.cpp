@@ -13,6 +13,7 @@
 ------------------------------------------------------------------------- */
 
 #include "lammpsplugin.h"
+#include "library.h"
 
 #include "error.h"
 #include "force.h"
@@ -69,6 +70,18 @@ const StyleEntry STYLES[] = {
 // against the running instance's version string.
 void check_version(LAMMPS *lmp)
 {
+  // integer sizes (LAMMPS_SMALLBIG etc.) change every per-atom array layout
+  const int sizes[3] = {lammps_extract_setting(lmp, "tagint"),
+                        lammps_extract_setting(lmp, "bigint"),
+                        lammps_extract_setting(lmp, "imageint")};
+  if (sizes[0] != (int) sizeof(tagint) || sizes[1] != (int) sizeof(bigint) ||
+      sizes[2] != (int) sizeof(imageint))
+    lmp->error->all(FLERR,
+                    "dmpvalve plugin was built for tagint/bigint/imageint of {}/{}/{} bytes, but "
+                    "this LAMMPS uses {}/{}/{}; rebuild with 'cmake -DLAMMPS_SIZES=...' to match "
+                    "(smallbig, bigbig or smallsmall)",
+                    sizeof(tagint), sizeof(bigint), sizeof(imageint), sizes[0], sizes[1],
+                    sizes[2]);
   if (strcmp(lmp->version, LAMMPS_VERSION) == 0) return;
   const char *allow = getenv("DMPVALVE_ALLOW_VERSION_MISMATCH");
   const std::string msg = fmt::format(

@@ -59,6 +59,10 @@ FixDMPSPH::FixDMPSPH(LAMMPS *lmp, int narg, char **arg) :
                  id, arg[iarg]);
   }
 
+  if (stationary && vest_mode == VEST_KEEP && comm->me == 0)
+    error->warning(FLERR, "fix {} dmp/sph: 'vest keep' has no effect with 'stationary' (atoms "
+                          "that no moving fix dmp/sph integrates enter with their velocity v)",
+                   id);
   // stationary mode moves nothing, so it may share atoms with fix move
   // (a moving wall) without LAMMPS reporting a double integration
   time_integrate = stationary ? 0 : 1;

@@ -12,7 +12,9 @@
    the solid where it really is going. Forces are equal and opposite, so
    momentum passes between fluid and solid and is not lost. The energy is
    the repulsion shifted by K/4 to vanish at its cutoff (WCA form); the
-   viscous force is dissipative and has none.
+   viscous force is dissipative and has none. With "noslip mirror" the
+   solid enters the viscous term with its mirrored velocity (see
+   dmp_wall_mirror.h), as SPH walls do in dmp/sph.
 ------------------------------------------------------------------------- */
 
 #include "pair_dmp_fsi.h"
@@ -43,6 +45,7 @@ static constexpr double COINCIDE = 1.0e-3;
 PairDMPFSI::PairDMPFSI(LAMMPS *lmp) : Pair(lmp)
 {
   restartinfo = 1;
+  writedata = 1;
   comm_forward = MAX(DMP::RHO_VEST_SIZE, DMP::WallMirror::FORWARD_SIZE);
   comm_reverse = DMP::WallMirror::REVERSE_SIZE;
   kwall = rstar = mu = hvisc = rcrep_sq = gradfac = cut = nullptr;
@@ -294,8 +297,20 @@ void PairDMPFSI::unpack_reverse_comm(int n, int *list_, double *buf)
   mirror->unpack_reverse(n, list_, buf);
 }
 
+void PairDMPFSI::write_restart_settings(FILE *fp)
+{
+  fwrite(&noslip, sizeof(int), 1, fp);
+}
+
+void PairDMPFSI::read_restart_settings(FILE *fp)
+{
+  if (comm->me == 0) utils::sfread(FLERR, &noslip, sizeof(int), 1, fp, nullptr, error);
+  MPI_Bcast(&noslip, 1, MPI_INT, 0, world);
+}
+
 void PairDMPFSI::write_restart(FILE *fp)
 {
+  write_restart_settings(fp);
   for (int i = 1; i <= atom->ntypes; i++)
     for (int j = i; j <= atom->ntypes; j++) {
       fwrite(&setflag[i][j], sizeof(int), 1, fp);
@@ -307,6 +322,7 @@ void PairDMPFSI::write_restart(FILE *fp)
 
 void PairDMPFSI::read_restart(FILE *fp)
 {
+  read_restart_settings(fp);
   allocate();
   for (int i = 1; i <= atom->ntypes; i++)
     for (int j = i; j <= atom->ntypes; j++) {

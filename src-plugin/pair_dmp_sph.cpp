@@ -60,6 +60,7 @@ constexpr int MAX_STRIDE = Layout<3, 1>::STRIDE;
 PairDMPSPH::PairDMPSPH(LAMMPS *lmp) : Pair(lmp)
 {
   restartinfo = 1;
+  writedata = 1;
   single_enable = 0;
   one_coeff = 0;
   comm_forward = MAX(DMP::RHO_VEST_SIZE, DMP::WallMirror::FORWARD_SIZE);
@@ -212,6 +213,11 @@ void PairDMPSPH::init_style()
     error->all(FLERR, "pair_style dmp/sph works in 2D or 3D only");
   DMP::check_masses(lmp, "pair_style dmp/sph");
   state = DMP::find_sph_state(lmp, "pair_style dmp/sph");
+  // each instance clears and accumulates drho: two would overwrite each other
+  // (pair_match returns the n-th sub-style, or the only one for any n)
+  if (force->pair_match("dmp/sph", 1, 1) != force->pair_match("dmp/sph", 1, 2))
+    error->all(FLERR, "pair_style dmp/sph may appear only once under pair_style hybrid: it owns "
+                      "the density rate drho; give all SPH type pairs to one dmp/sph sub-style");
 
   // which atoms carry a velocity estimate: those integrated by a fix
   // dmp/sph that moves them. Every other atom (walls, LSM particles moved
@@ -517,6 +523,7 @@ void PairDMPSPH::unpack_reverse_comm(int n, int *list_, double *buf)
 
 void PairDMPSPH::write_restart(FILE *fp)
 {
+  write_restart_settings(fp);
   for (int i = 1; i <= atom->ntypes; i++)
     for (int j = i; j <= atom->ntypes; j++) {
       fwrite(&setflag[i][j], sizeof(int), 1, fp);
@@ -531,6 +538,7 @@ void PairDMPSPH::write_restart(FILE *fp)
 
 void PairDMPSPH::read_restart(FILE *fp)
 {
+  read_restart_settings(fp);
   allocate();
   const int me = comm->me;
   for (int i = 1; i <= atom->ntypes; i++)
@@ -546,6 +554,17 @@ void PairDMPSPH::read_restart(FILE *fp)
       mu[i][j] = v[2];
       cut[i][j] = v[3];
     }
+}
+
+void PairDMPSPH::write_restart_settings(FILE *fp)
+{
+  fwrite(&noslip, sizeof(int), 1, fp);
+}
+
+void PairDMPSPH::read_restart_settings(FILE *fp)
+{
+  if (comm->me == 0) utils::sfread(FLERR, &noslip, sizeof(int), 1, fp, nullptr, error);
+  MPI_Bcast(&noslip, 1, MPI_INT, 0, world);
 }
 
 void PairDMPSPH::write_data(FILE *fp)

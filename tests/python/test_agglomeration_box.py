@@ -1,0 +1,20 @@
+"""examples/agglomeration_box: agglomerates grow with the 4-2 strength eps."""
+import os
+
+from conftest import ROOT, run_lmp, summary
+
+DECK = os.path.join(ROOT, "examples", "agglomeration_box", "agglomeration_box.in")
+EPS = (1e-16, 1e-8, 1e-6, 1e-5)
+
+
+def test_mean_cluster_size_grows_with_eps(plugin_built, tmp_path):
+    sizes = {}
+    for eps in EPS:
+        s = summary(run_lmp(DECK, dict(eps=eps), cwd=tmp_path).stdout, "AGGLOMERATION")
+        assert s["sticky"] == 144 and s["time"] > 0.0099
+        sizes[eps] = s
+    means = [sizes[e]["mean_size"] for e in EPS]
+    # no agglomeration at all at the smallest eps: every sticky particle alone
+    assert means[0] == 1.0 and sizes[EPS[0]]["largest"] == 1
+    assert all(b > a for a, b in zip(means, means[1:])), means
+    assert sizes[EPS[-1]]["largest"] > sizes[EPS[1]]["largest"]
