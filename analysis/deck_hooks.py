@@ -41,3 +41,17 @@ def largest_cluster(root, dump):
     import numpy as np
     ids = read_dump(dump)["c_clus"].astype(int)
     return int(np.bincount(ids).max())
+
+
+def adhered_count(root, dump, cutoff):
+    """Sticky particles (type 2) within cutoff of any solid particle (type 3)."""
+    if root not in sys.path:
+        sys.path.insert(0, root)
+    from scipy.spatial import cKDTree
+    import numpy as np
+    from analysis.validate import read_dump
+    d = read_dump(dump)
+    xy = np.column_stack([d["x"], d["y"]])
+    solid = cKDTree(xy[d["type"] == 3])
+    dist, _ = solid.query(xy[d["type"] == 2], distance_upper_bound=cutoff)
+    return int(np.count_nonzero(np.isfinite(dist)))

@@ -18,3 +18,12 @@ def test_mean_cluster_size_grows_with_eps(plugin_built, tmp_path):
     assert means[0] == 1.0 and sizes[EPS[0]]["largest"] == 1
     assert all(b > a for a, b in zip(means, means[1:])), means
     assert sizes[EPS[-1]]["largest"] > sizes[EPS[1]]["largest"]
+
+
+def test_sticky_wall_option_makes_particles_adhere(plugin_built, tmp_path):
+    """The in-vitro variant: sticky particles that also attract the solid collect on it."""
+    base = dict(eps=1e-6, obstacle="yes")
+    off = summary(run_lmp(DECK, base, cwd=tmp_path).stdout, "AGGLOMERATION")
+    on = summary(run_lmp(DECK, dict(base, eps_wall=1e-6), cwd=tmp_path).stdout, "AGGLOMERATION")
+    assert off["eps_wall"] == 0.0 and on["eps_wall"] == 1e-6
+    assert on["adhered"] >= 2 * max(off["adhered"], 1), (off, on)
