@@ -21,6 +21,7 @@
 #include "modify.h"
 #include "version.h"
 
+#include "fix_dmp_contract.h"
 #include "fix_dmp_sph.h"
 #include "pair_dmp_fsi.h"
 #include "pair_dmp_lj42.h"
@@ -64,6 +65,8 @@ const StyleEntry STYLES[] = {
      &create_pair<PairDMPLJ42>, nullptr},
     {FIX, "dmp/sph", "SPH velocity-Verlet integration with density and velocity estimate",
      nullptr, &create_fix<FixDMPSPH>},
+    {FIX, "dmp/contract", "pulsed contraction force on two flexible wall sections, alternating",
+     nullptr, &create_fix<FixDMPContract>},
 };
 
 // LAMMPS_VERSION of the tree we were compiled against ("29 Sep 2021")

@@ -1,0 +1,182 @@
+/* ----------------------------------------------------------------------
+   dmpvalve - Discrete Multiphysics styles for LAMMPS
+
+   fix ID group dmp/contract F axis section1 G1 section2 G2
+                              [period T] [waveform square|smooth]
+                              [distribute peratom|total] [start t0]
+
+   Each atom of the active section gets a force of magnitude f(t) along y,
+   pointing toward the channel axis y = axis. The phase comes from the
+   simulation time (update->atime), not from a step counter, so a restart
+   or a change of time step continues the cycle where it was.
+     square:  section 1 gets F during [0, T/2) of each cycle, section 2
+              during [T/2, T)
+     smooth:  section 1 gets F sin^2(2 pi t / T) in the first half, section
+              2 the same in the second half: no force jumps, the same
+              alternation
+------------------------------------------------------------------------- */
+
+#include "fix_dmp_contract.h"
+
+#include "atom.h"
+#include "error.h"
+#include "group.h"
+#include "math_const.h"
+#include "update.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+enum { SQUARE, SMOOTH };
+enum { PERATOM, TOTAL };
+
+/* ---------------------------------------------------------------------- */
+
+FixDMPContract::FixDMPContract(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), period(3.0), tstart(0.0), waveform(SQUARE), distribute(PERATOM)
+{
+  if (narg < 9)
+    error->all(FLERR,
+               "fix {} dmp/contract needs 'F axis section1 G1 section2 G2', got {} arguments; "
+               "example: fix pulse flexible dmp/contract 0.008 0.0 section1 flex1 section2 flex2",
+               id, narg - 3);
+  fmag = utils::numeric(FLERR, arg[3], false, lmp);
+  axis = utils::numeric(FLERR, arg[4], false, lmp);
+  if (!(fmag >= 0.0))
+    error->all(FLERR, "fix {} dmp/contract: force F = {} must be >= 0 (it points toward the axis)",
+               id, fmag);
+  for (int s = 0; s < 2; s++) {
+    const char *key = (s == 0) ? "section1" : "section2";
+    if (strcmp(arg[5 + 2 * s], key) != 0)
+      error->all(FLERR, "fix {} dmp/contract: expected '{}' as argument {}, got '{}'", id, key,
+                 6 + 2 * s, arg[5 + 2 * s]);
+    sec_group[s] = group->find(arg[6 + 2 * s]);
+    if (sec_group[s] < 0)
+      error->all(FLERR, "fix {} dmp/contract: {} group '{}' does not exist; define it with the "
+                 "group command first", id, key, arg[6 + 2 * s]);
+    sec_bit[s] = group->bitmask[sec_group[s]];
+  }
+
+  int iarg = 9;
+  while (iarg < narg) {
+    if (iarg + 2 > narg)
+      error->all(FLERR, "fix {} dmp/contract: keyword '{}' needs a value", id, arg[iarg]);
+    const char *key = arg[iarg], *val = arg[iarg + 1];
+    if (strcmp(key, "period") == 0) {
+      period = utils::numeric(FLERR, val, false, lmp);
+      if (!(period > 0.0))
+        error->all(FLERR, "fix {} dmp/contract: period {} must be > 0 (the paper: 3 s)", id,
+                   period);
+    } else if (strcmp(key, "waveform") == 0) {
+      if (strcmp(val, "square") == 0)
+        waveform = SQUARE;
+      else if (strcmp(val, "smooth") == 0)
+        waveform = SMOOTH;
+      else
+        error->all(FLERR, "fix {} dmp/contract: waveform '{}' is not 'square' or 'smooth'", id,
+                   val);
+    } else if (strcmp(key, "distribute") == 0) {
+      if (strcmp(val, "peratom") == 0)
+        distribute = PERATOM;
+      else if (strcmp(val, "total") == 0)
+        distribute = TOTAL;
+      else
+        error->all(FLERR, "fix {} dmp/contract: distribute '{}' is not 'peratom' or 'total'",
+                   id, val);
+    } else if (strcmp(key, "start") == 0) {
+      tstart = utils::numeric(FLERR, val, false, lmp);
+    } else
+      error->all(FLERR,
+                 "fix {} dmp/contract: unknown keyword '{}'; keywords: period, waveform, "
+                 "distribute, start",
+                 id, key);
+    iarg += 2;
+  }
+
+  scalar_flag = 1;    // total force magnitude applied this step
+  vector_flag = 1;    // force per atom on section 1 and section 2
+  size_vector = 2;
+  global_freq = 1;
+  extscalar = 1;
+  extvector = 0;
+  applied[0] = applied[1] = 0.0;
+  sec_count[0] = sec_count[1] = 0;
+}
+
+int FixDMPContract::setmask()
+{
+  return POST_FORCE;
+}
+
+void FixDMPContract::init()
+{
+  // atoms of the section that are also in the fix group: those the force acts on
+  for (int s = 0; s < 2; s++) {
+    const int bits = sec_bit[s] | groupbit;
+    bigint mine = 0;
+    for (int i = 0; i < atom->nlocal; i++)
+      if ((atom->mask[i] & bits) == bits) mine++;
+    MPI_Allreduce(&mine, &sec_count[s], 1, MPI_LMP_BIGINT, MPI_SUM, world);
+    if (sec_count[s] == 0)
+      error->all(FLERR, "fix {} dmp/contract: section {} group '{}' has no atoms in the fix "
+                 "group '{}'", id, s + 1, group->names[sec_group[s]], group->names[igroup]);
+  }
+}
+
+void FixDMPContract::setup(int vflag)
+{
+  post_force(vflag);
+}
+
+/* ----------------------------------------------------------------------
+   simulation time of the current step: atime is kept by LAMMPS across
+   restarts and time step changes
+------------------------------------------------------------------------- */
+
+double FixDMPContract::current_time() const
+{
+  return update->atime + (update->ntimestep - update->atimestep) * update->dt;
+}
+
+double FixDMPContract::section_force(int s, double t) const
+{
+  if (t < tstart) return 0.0;
+  const double phase = std::fmod(t - tstart, period) / period;    // in [0, 1)
+  const int active = (phase < 0.5) ? 0 : 1;
+  if (active != s) return 0.0;
+  double f = fmag;
+  if (waveform == SMOOTH) {
+    const double sn = std::sin(2.0 * MathConst::MY_PI * phase);
+    f *= sn * sn;
+  }
+  if (distribute == TOTAL) f /= (double) sec_count[s];
+  return f;
+}
+
+void FixDMPContract::post_force(int /*vflag*/)
+{
+  const double t = current_time();
+  double **x = atom->x;
+  double **f = atom->f;
+  const int *mask = atom->mask;
+  for (int s = 0; s < 2; s++) {
+    applied[s] = section_force(s, t);
+    if (applied[s] == 0.0) continue;
+    const int bits = sec_bit[s] | groupbit;
+    for (int i = 0; i < atom->nlocal; i++)
+      if ((mask[i] & bits) == bits) f[i][1] += (x[i][1] > axis) ? -applied[s] : applied[s];
+  }
+}
+
+double FixDMPContract::compute_scalar()
+{
+  return applied[0] * sec_count[0] + applied[1] * sec_count[1];
+}
+
+double FixDMPContract::compute_vector(int n)
+{
+  return applied[n];
+}
