@@ -7,8 +7,10 @@
 
    Each atom of the active section gets a force of magnitude f(t) along y,
    pointing toward the channel axis y = axis. The phase comes from the
-   simulation time (update->atime), not from a step counter, so a restart
-   or a change of time step continues the cycle where it was.
+   simulation time (update->atime), not from a step counter, so a change of
+   time step continues the cycle where it was. LAMMPS before 2022 does not
+   store the time in restart files, so the fix stores it itself (restart
+   global state) and, once restarted, continues from that time.
      square:  section 1 gets F during [0, T/2) of each cycle, section 2
               during [T/2, T)
      smooth:  section 1 gets F sin^2(2 pi t / T) in the first half, section
@@ -19,6 +21,7 @@
 #include "fix_dmp_contract.h"
 
 #include "atom.h"
+#include "comm.h"
 #include "error.h"
 #include "group.h"
 #include "math_const.h"
@@ -104,6 +107,9 @@ FixDMPContract::FixDMPContract(LAMMPS *lmp, int narg, char **arg) :
   extvector = 0;
   applied[0] = applied[1] = 0.0;
   sec_count[0] = sec_count[1] = 0;
+  restart_global = 1;
+  time_offset = 0.0;
+  restored_time = -1.0;
 }
 
 int FixDMPContract::setmask()
@@ -128,7 +134,28 @@ void FixDMPContract::init()
 
 void FixDMPContract::setup(int vflag)
 {
+  // first run after read_restart: continue the clock the restart file holds
+  if (restored_time >= 0.0) {
+    time_offset = 0.0;
+    time_offset = restored_time - current_time();
+    restored_time = -1.0;
+  }
   post_force(vflag);
+}
+
+void FixDMPContract::write_restart(FILE *fp)
+{
+  if (comm->me == 0) {
+    const double t = current_time();
+    const int size = sizeof(double);
+    fwrite(&size, sizeof(int), 1, fp);
+    fwrite(&t, sizeof(double), 1, fp);
+  }
+}
+
+void FixDMPContract::restart(char *buf)
+{
+  restored_time = ((const double *) buf)[0];
 }
 
 /* ----------------------------------------------------------------------
@@ -138,7 +165,7 @@ void FixDMPContract::setup(int vflag)
 
 double FixDMPContract::current_time() const
 {
-  return update->atime + (update->ntimestep - update->atimestep) * update->dt;
+  return update->atime + (update->ntimestep - update->atimestep) * update->dt + time_offset;
 }
 
 double FixDMPContract::section_force(int s, double t) const

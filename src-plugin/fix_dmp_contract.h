@@ -29,6 +29,8 @@ class FixDMPContract : public Fix {
   void post_force(int) override;
   double compute_scalar() override;
   double compute_vector(int) override;
+  void write_restart(FILE *) override;
+  void restart(char *) override;
 
   // force on one atom of section s (0 or 1) at simulation time t
   double section_force(int s, double t) const;
@@ -43,6 +45,8 @@ class FixDMPContract : public Fix {
   int sec_group[2], sec_bit[2];
   bigint sec_count[2];
   double applied[2];    // force per atom applied this step, for thermo output
+  double time_offset;      // restarted runs: saved time - LAMMPS's time at the restart
+  double restored_time;    // time from a restart file, until the first setup uses it
   double current_time() const;
 };
 

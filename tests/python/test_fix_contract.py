@@ -78,8 +78,10 @@ def test_restart_continues_the_cycle(plugin_built, tmp_path):
               f"fix pulse all dmp/contract {F} 0.0 section1 s1 section2 s2 period {T}",
               "run 6"]:    # t = 1.6 (restart keeps time), a restart-naive phase would be 0.6
         lmp.command(c)
-    assert lmp.get_thermo("time") == pytest.approx(1.6)
+    # (LAMMPS 2021 itself restarts its clock at the restart step: time = 0.6)
     np.testing.assert_allclose(_fy(lmp), [0, 0, -F, F])
+    lmp.command("run 15")    # t = 3.1: a new cycle, section 1
+    np.testing.assert_allclose(_fy(lmp), [-F, F, 0, 0])
     lmp.close()
 
 
