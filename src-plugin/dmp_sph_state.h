@@ -9,7 +9,7 @@
 
    rho (density), drho (its rate) and vest (the velocity estimate used by
    the viscous term). Being ordinary custom properties, they are read from
-   data files (read_data ... fix dmp_sph_state NULL "SPH State"), set with
+   data files (read_data ... fix dmp_sph_state NULL dmp_sph_state), set with
    "set ... d_rho", dumped as d_rho / d2_vest[1], and stored by write_data
    and restart files, so a restarted run continues bit for bit.
 ------------------------------------------------------------------------- */

@@ -123,7 +123,7 @@ void FixDMPSPH::setup_pre_force(int /*vflag*/)
     if (bad)
       error->one(FLERR,
                  "fix {} dmp/sph: atom {} has density {}; give every SPH particle its density "
-                 "(SPH State section of the data file, or 'set group {} d_rho <rho0>')",
+                 "(dmp_sph_state section of the data file, or 'set group {} d_rho <rho0>')",
                  id, bad_tag, bad_rho, group->names[igroup]);
     MPI_Barrier(world);
   }

@@ -345,7 +345,7 @@ void PairDMPSPH::prepare_step()
       if (!(r > 0.0) || !std::isfinite(r))
         error->one(FLERR,
                    "pair_style dmp/sph: atom {} (type {}) has density {}; set the initial density "
-                   "(SPH State section of the data file or 'set ... d_rho'), or reduce the time "
+                   "(dmp_sph_state section of the data file or 'set ... d_rho'), or reduce the time "
                    "step if it was valid before",
                    atom->tag[i], t, r);
       p[2 * dim] = DMP::tait_pressure(r, rho0[t], tait_b[t]) / (r * r);
