@@ -209,6 +209,7 @@ void PairDMPFSI::compute(int eflag, int vflag)
   const int nlocal = atom->nlocal;
   const int newton = force->newton_pair;
   const int dim = domain->dimension;
+  const double *special_lj = force->special_lj;
 
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
@@ -216,6 +217,10 @@ void PairDMPFSI::compute(int eflag, int vflag)
     const double m_i = rmass ? rmass[i] : mass[itype];
     const int *jlist = list->firstneigh[i];
     for (int jj = 0; jj < list->numneigh[i]; jj++) {
+      // bonded neighbours inside one solid body are weighted by special_bonds
+      // lj (0 for 1-2 neighbours: the springs alone act between them)
+      const double factor = special_lj[sbmask(jlist[jj])];
+      if (factor == 0.0) continue;
       const int j = jlist[jj] & NEIGHMASK;
       const int jtype = type[j];
       double del[3] = {x[i][0] - x[j][0], x[i][1] - x[j][1], dim == 3 ? x[i][2] - x[j][2] : 0.0};
@@ -245,7 +250,9 @@ void PairDMPFSI::compute(int eflag, int vflag)
       }
 
       double fij[3];
-      for (int d = 0; d < 3; d++) fij[d] = del[d] * frep + (uvel[i][d] - uvel[j][d]) * fvisc;
+      for (int d = 0; d < 3; d++)
+        fij[d] = factor * (del[d] * frep + (uvel[i][d] - uvel[j][d]) * fvisc);
+      evdwl *= factor;
       if (dim == 2) fij[2] = 0.0;
       for (int d = 0; d < 3; d++) f[i][d] += fij[d];
       if (newton || j < nlocal)
