@@ -45,7 +45,9 @@ static constexpr double COINCIDE = 1.0e-3;
 PairDMPFSI::PairDMPFSI(LAMMPS *lmp) : Pair(lmp)
 {
   restartinfo = 1;
-  writedata = 1;
+  // coefficients exist for cross pairs only (fluid-solid), which the
+  // per-type Pair Coeffs section of a data file cannot hold: not written
+  writedata = 0;
   comm_forward = MAX(DMP::RHO_VEST_SIZE, DMP::WallMirror::FORWARD_SIZE);
   comm_reverse = DMP::WallMirror::REVERSE_SIZE;
   kwall = rstar = mu = hvisc = rcrep_sq = gradfac = cut = nullptr;
@@ -344,13 +346,4 @@ void PairDMPFSI::read_restart(FILE *fp)
       mu[i][j] = v[2];
       hvisc[i][j] = v[3];
     }
-}
-
-void PairDMPFSI::write_data_all(FILE *fp)
-{
-  for (int i = 1; i <= atom->ntypes; i++)
-    for (int j = i; j <= atom->ntypes; j++)
-      if (setflag[i][j])
-        fprintf(fp, "%d %d %.17g %.17g %.17g %.17g\n", i, j, kwall[i][j], rstar[i][j], mu[i][j],
-                hvisc[i][j]);
 }
