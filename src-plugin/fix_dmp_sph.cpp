@@ -1,17 +1,25 @@
 /* ----------------------------------------------------------------------
    dmpvalve - Discrete Multiphysics styles for LAMMPS
 
-   fix dmp/sph. One step of velocity Verlet with the SPH velocity estimate
-   (the scheme of LAMMPS's fix sph, Monaghan 2005):
+   fix dmp/sph. One step of velocity Verlet with the SPH velocity estimate:
 
-     initial:  rho += dt/2 drho
-               vest = v + dt f/m         (velocity at t+dt, for the viscous term)
+     initial:  vest = v + dt f/m         (velocity at t+dt, for the viscous term)
                v   += dt/2 f/m
                x   += dt v
+               rho += dt drho            (density at t+dt, predicted)
      final:    v   += dt/2 f/m
-               rho += dt/2 drho
+               rho += dt/2 (drho_new - drho_old)
+                   (so rho(t+dt) = rho(t) + dt/2 (drho_old + drho_new), trapezoidal)
 
-   In stationary mode only the two density half steps are done.
+   The forces at t+dt thus see positions AND densities at t+dt. LAMMPS's fix
+   sph instead advances rho by dt/2 in each half ("density halfstep", kept
+   as an option for porting): its pressure then lags the positions by half
+   a step, a delayed restoring force that feeds the acoustic modes. At the
+   paper's parameters (c0 = 10 m/s, h = 2.5e-4 m, dt = 1e-6 s) that makes a
+   disordered fluid gain energy without any forcing, in LAMMPS's SPH package
+   as in this fix in halfstep mode (inputs/validation/periodic_box.in with
+   -var density halfstep); the predicted density removes it. In stationary
+   mode only the density is advanced, by the same rule.
 ------------------------------------------------------------------------- */
 
 #include "fix_dmp_sph.h"
@@ -22,6 +30,7 @@
 #include "error.h"
 #include "force.h"
 #include "group.h"
+#include "memory.h"
 #include "update.h"
 
 #include <cstring>
@@ -30,11 +39,13 @@ using namespace LAMMPS_NS;
 using namespace FixConst;
 
 enum { VEST_INIT, VEST_KEEP };
+enum { DENSITY_PREDICT, DENSITY_HALFSTEP };
 
 /* ---------------------------------------------------------------------- */
 
 FixDMPSPH::FixDMPSPH(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), stationary(0), vest_mode(VEST_INIT), vest_ready(0), dtv(0.0), dtf(0.0)
+    Fix(lmp, narg, arg), stationary(0), vest_mode(VEST_INIT), vest_ready(0),
+    density(DENSITY_PREDICT), drho_old(nullptr), dtv(0.0), dtf(0.0)
 {
   int iarg = 3;
   while (iarg < narg) {
@@ -52,10 +63,22 @@ FixDMPSPH::FixDMPSPH(LAMMPS *lmp, int narg, char **arg) :
         error->all(FLERR, "fix {} dmp/sph: vest value '{}' is not 'init' or 'keep'", id,
                    arg[iarg + 1]);
       iarg += 2;
+    } else if (strcmp(arg[iarg], "density") == 0) {
+      if (iarg + 2 > narg)
+        error->all(FLERR, "fix {} dmp/sph: keyword 'density' needs a value, 'predict' or "
+                          "'halfstep'", id);
+      if (strcmp(arg[iarg + 1], "predict") == 0)
+        density = DENSITY_PREDICT;
+      else if (strcmp(arg[iarg + 1], "halfstep") == 0)
+        density = DENSITY_HALFSTEP;
+      else
+        error->all(FLERR, "fix {} dmp/sph: density value '{}' is not 'predict' or 'halfstep'",
+                   id, arg[iarg + 1]);
+      iarg += 2;
     } else
       error->all(FLERR,
-                 "fix {} dmp/sph: unknown keyword '{}'; the keywords are 'stationary' and "
-                 "'vest init|keep'",
+                 "fix {} dmp/sph: unknown keyword '{}'; the keywords are 'stationary', "
+                 "'vest init|keep' and 'density predict|halfstep'",
                  id, arg[iarg]);
   }
 
@@ -68,6 +91,16 @@ FixDMPSPH::FixDMPSPH(LAMMPS *lmp, int narg, char **arg) :
   time_integrate = stationary ? 0 : 1;
   restart_global = 1;    // carries vest_ready, so a restart keeps vest bit for bit
   state = DMP::find_sph_state(lmp, "fix dmp/sph");
+
+  // drho_old lives from initial to final integrate, across atom migration
+  FixDMPSPH::grow_arrays(atom->nmax);
+  atom->add_callback(Atom::GROW);
+}
+
+FixDMPSPH::~FixDMPSPH()
+{
+  atom->delete_callback(id, Atom::GROW);
+  memory->destroy(drho_old);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -153,11 +186,14 @@ void FixDMPSPH::initial_integrate(int /*vflag*/)
   int nlocal = atom->nlocal;
   if (igroup == atom->firstgroup) nlocal = atom->nfirst;
 
-  if (stationary) {
-    for (int i = 0; i < nlocal; i++)
-      if (mask[i] & groupbit) rho[i] += dtf * drho[i];
-    return;
-  }
+  // density: predicted to t+dt, or LAMMPS's half step
+  const double dtrho = (density == DENSITY_PREDICT) ? dtv : dtf;
+  for (int i = 0; i < nlocal; i++)
+    if (mask[i] & groupbit) {
+      drho_old[i] = drho[i];
+      rho[i] += dtrho * drho[i];
+    }
+  if (stationary) return;
 
   double **x = atom->x;
   double **v = atom->v;
@@ -171,7 +207,6 @@ void FixDMPSPH::initial_integrate(int /*vflag*/)
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     const double dtfm = dtf / (rmass ? rmass[i] : mass[type[i]]);
-    rho[i] += dtf * drho[i];
     for (int d = 0; d < dim; d++) {
       vest[i][d] = v[i][d] + 2.0 * dtfm * f[i][d];
       v[i][d] += dtfm * f[i][d];
@@ -190,8 +225,13 @@ void FixDMPSPH::final_integrate()
   int nlocal = atom->nlocal;
   if (igroup == atom->firstgroup) nlocal = atom->nfirst;
 
-  for (int i = 0; i < nlocal; i++)
-    if (mask[i] & groupbit) rho[i] += dtf * drho[i];
+  if (density == DENSITY_PREDICT) {
+    for (int i = 0; i < nlocal; i++)
+      if (mask[i] & groupbit) rho[i] += dtf * (drho[i] - drho_old[i]);
+  } else {
+    for (int i = 0; i < nlocal; i++)
+      if (mask[i] & groupbit) rho[i] += dtf * drho[i];
+  }
   if (stationary) return;
 
   double **v = atom->v;
@@ -223,4 +263,36 @@ void FixDMPSPH::restart(char *buf)
 {
   const auto *list = (const double *) buf;
   vest_ready = (int) list[1];
+}
+
+/* ----------------------------------------------------------------------
+   per-atom drho_old: only meaningful inside a step, so it migrates with
+   its atom but needs no restart storage
+------------------------------------------------------------------------- */
+
+void FixDMPSPH::grow_arrays(int nmax)
+{
+  memory->grow(drho_old, nmax, "fix_dmp_sph:drho_old");
+}
+
+void FixDMPSPH::copy_arrays(int i, int j, int /*delflag*/)
+{
+  drho_old[j] = drho_old[i];
+}
+
+int FixDMPSPH::pack_exchange(int i, double *buf)
+{
+  buf[0] = drho_old[i];
+  return 1;
+}
+
+int FixDMPSPH::unpack_exchange(int nlocal, double *buf)
+{
+  drho_old[nlocal] = buf[0];
+  return 1;
+}
+
+double FixDMPSPH::memory_usage()
+{
+  return (double) atom->nmax * sizeof(double);
 }

@@ -23,6 +23,7 @@ namespace LAMMPS_NS {
 class FixDMPSPH : public Fix {
  public:
   FixDMPSPH(class LAMMPS *, int, char **);
+  ~FixDMPSPH() override;
 
   int setmask() override;
   void init() override;
@@ -32,6 +33,11 @@ class FixDMPSPH : public Fix {
   void reset_dt() override;
   void write_restart(FILE *) override;
   void restart(char *) override;
+  void grow_arrays(int) override;
+  void copy_arrays(int, int, int) override;
+  int pack_exchange(int, double *) override;
+  int unpack_exchange(int, double *) override;
+  double memory_usage() override;
 
   bool is_stationary() const { return stationary; }
 
@@ -39,6 +45,8 @@ class FixDMPSPH : public Fix {
   int stationary;     // 1: density only, x and v stay
   int vest_mode;      // VEST_INIT or VEST_KEEP
   int vest_ready;     // vest holds a valid estimate (set once, kept by restarts)
+  int density;        // DENSITY_PREDICT or DENSITY_HALFSTEP
+  double *drho_old;   // drho at the start of the step, from initial to final integrate
   double dtv, dtf;
   DMP::SPHStateIndex state;
 };

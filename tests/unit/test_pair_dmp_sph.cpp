@@ -624,7 +624,7 @@ TEST_F(PairDeathTest, FixUnknownKeyword)
   with_pair();
   EXPECT_LAMMPS_ERROR({"fix sph all dmp/sph bogus"},
                       "ERROR: fix sph dmp/sph: unknown keyword 'bogus'; the keywords are "
-                      "'stationary' and 'vest init\\|keep'");
+                      "'stationary', 'vest init\\|keep' and 'density predict\\|halfstep'");
 }
 
 TEST_F(PairDeathTest, FixVestBadValue)
