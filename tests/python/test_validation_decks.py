@@ -82,3 +82,17 @@ def test_newton_on_and_off_agree(plugin_built, tmp_path):
     diff = trajectory_difference(_box_run(tmp_path, 1, "on"), _box_run(tmp_path, 1, "off"),
                                  dx=1e-4)
     assert max(diff.values()) < 1e-10, diff
+
+
+def test_predicted_density_damps_a_random_flow_that_halfstep_amplifies(plugin_built, tmp_path):
+    """Stability at the paper's parameters: unforced random flow must decay under viscosity.
+    LAMMPS's fix sph scheme (density halfstep, kept as an option) lags the pressure by half a
+    step and makes the same flow gain energy; the default (density predict) does not."""
+    runs = {}
+    for density in ("predict", "halfstep"):
+        runs[density] = summary(run_lmp(os.path.join(DECKS, "periodic_box.in"),
+                                        dict(out=tmp_path, steps=10000, density=density)).stdout,
+                                "PERIODIC_BOX")
+    assert runs["predict"]["pabs_growth"] < 0.2, runs
+    assert runs["halfstep"]["pabs_growth"] > 2.0, runs
+    assert runs["predict"]["momentum_drift"] < 1e-13
