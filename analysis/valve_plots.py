@@ -1,0 +1,120 @@
+"""Figures of a valve run: velocity field snapshots, leaflet gap and flow-rate series.
+
+  /usr/bin/python3 -m analysis.valve_plots results/valve [--frames opening closing]
+
+reads OUT/valve_thermo.txt (written by inputs/valve.in) and OUT/valve.dump, writes
+OUT/valve_series.png (gaps of both valves, flow rate, contraction force against time),
+OUT/valve_velocity.png (velocity magnitude when section 1 and when section 2 contract,
+the paper's Figure 3) and OUT/valve_summary.csv (cycle figures: net flow per cycle,
+backflow fraction, maximum speed, gap ranges).
+"""
+import argparse
+import csv
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from analysis.validate import read_dump_frames  # noqa: E402
+
+COLUMNS = ("time", "Q", "vmax", "gap1", "gap2", "n_outside", "F1", "F2")
+KIND = {1: "fluid", 2: "sticky", 3: "fixed wall", 4: "flexible wall", 5: "leaflet", 6: "anchor"}
+
+
+def read_series(out):
+    data = np.loadtxt(os.path.join(out, "valve_thermo.txt"), ndmin=2)
+    return {name: data[:, k] for k, name in enumerate(COLUMNS)}
+
+
+def flow_figures(s, period):
+    """Net flow (integral of Q dt) per complete cycle and the backflow fraction
+    (integral of negative Q over the integral of |Q|)."""
+    t, q = s["time"], s["Q"]
+    dt = np.gradient(t)
+    out = {"t_end": float(t[-1]), "vmax": float(np.max(s["vmax"]))}
+    ncycles = int(t[-1] // period)
+    per_cycle = [float(np.sum((q * dt)[(t >= k * period) & (t < (k + 1) * period)]))
+                 for k in range(ncycles)]
+    out["net_flow_per_cycle"] = float(np.mean(per_cycle)) if per_cycle else float(np.sum(q * dt))
+    out["backflow_fraction"] = float(np.sum(np.clip(-q, 0, None) * dt) / max(np.sum(np.abs(q) * dt), 1e-300))
+    for g in ("gap1", "gap2"):
+        out[f"{g}_min"], out[f"{g}_max"] = float(np.min(s[g])), float(np.max(s[g]))
+    out["n_outside_max"] = int(np.max(s["n_outside"]))
+    return out
+
+
+def plot_series(s, png):
+    fig, ax = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    ax[0].plot(s["time"], s["gap1"] * 1e3, label="valve 1")
+    ax[0].plot(s["time"], s["gap2"] * 1e3, label="valve 2")
+    ax[0].set_ylabel("leaflet gap [mm]")
+    ax[0].legend()
+    ax[1].plot(s["time"], s["Q"] * 1e6, color="k")
+    ax[1].axhline(0, color="0.7", lw=0.8)
+    ax[1].set_ylabel("flow rate [mm$^2$/s]")
+    ax[2].plot(s["time"], s["F1"], label="section 1")
+    ax[2].plot(s["time"], s["F2"], label="section 2")
+    ax[2].set_ylabel("force per particle [N/m]")
+    ax[2].set_xlabel("time [s]")
+    ax[2].legend()
+    fig.tight_layout()
+    fig.savefig(png, dpi=120)
+    plt.close(fig)
+
+
+def plot_velocity(frames, picks, png):
+    fig, axes = plt.subplots(len(picks), 1, figsize=(11, 2.6 * len(picks)), squeeze=False)
+    vmax = max(np.max(np.hypot(f[2]["vx"], f[2]["vy"])[f[2]["type"] <= 2]) for _, f in picks)
+    for ax, (label, (step, bounds, d)) in zip(axes[:, 0], picks):
+        fluid = d["type"] <= 2
+        speed = np.hypot(d["vx"], d["vy"])
+        sc = ax.scatter(d["x"][fluid] * 1e3, d["y"][fluid] * 1e3, c=speed[fluid], s=2,
+                        cmap="viridis", vmin=0, vmax=vmax, linewidths=0)
+        solid = ~fluid
+        ax.scatter(d["x"][solid] * 1e3, d["y"][solid] * 1e3, c="k", s=1.5, linewidths=0)
+        ax.set_aspect("equal")
+        ax.set_title(label)
+        ax.set_ylabel("y [mm]")
+        fig.colorbar(sc, ax=ax, label="|v| [m/s]", shrink=0.8)
+    axes[-1, 0].set_xlabel("x [mm]")
+    fig.tight_layout()
+    fig.savefig(png, dpi=120)
+    plt.close(fig)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("out", help="folder of a valve run")
+    ap.add_argument("--period", type=float, default=3.0)
+    a = ap.parse_args(argv)
+    s = read_series(a.out)
+    figs = flow_figures(s, a.period)
+    plot_series(s, os.path.join(a.out, "valve_series.png"))
+    frames = read_dump_frames(os.path.join(a.out, "valve.dump"))
+    # the paper's Figure 3: one frame while section 1 contracts, one while section 2 does
+    times = s["time"]
+    picks = []
+    for label, col in (("section 1 contracting", "F1"), ("section 2 contracting", "F2")):
+        active = np.nonzero(s[col] > 0.5 * np.max(s[col]))[0] if np.max(s[col]) > 0 else []
+        if len(active):
+            t_pick = times[active[len(active) // 2]]
+            step_times = np.array([f[0] for f in frames], dtype=float)
+            k = int(np.argmin(np.abs(step_times / step_times.max() * times[-1] - t_pick)))
+            picks.append((f"{label} (t = {t_pick:.2f} s)", frames[k]))
+    if not picks:
+        picks = [("last frame", frames[-1])]
+    plot_velocity(frames, picks, os.path.join(a.out, "valve_velocity.png"))
+    with open(os.path.join(a.out, "valve_summary.csv"), "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["quantity", "value"])
+        for k, v in figs.items():
+            w.writerow([k, v])
+    for k, v in figs.items():
+        print(f"{k} = {v:.6g}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,64 @@
+"""inputs/valve.in on the tiny preset: a short run of the whole scene, and MPI agreement."""
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from analysis.validate import read_dump_frames
+from analysis.valve_plots import flow_figures, read_series
+from conftest import ROOT, run_lmp
+
+DECK = os.path.join(ROOT, "inputs", "valve.in")
+
+
+@pytest.fixture(scope="module")
+def tiny_geometry(tmp_path_factory):
+    out = tmp_path_factory.mktemp("geom")
+    subprocess.run([sys.executable, "-m", "geometry.valve", "--preset", "tiny", "--out", str(out),
+                    "--no-png"], cwd=ROOT, check=True, capture_output=True)
+    return out
+
+
+def test_one_compressed_cycle(plugin_built, tiny_geometry, tmp_path):
+    """One contraction cycle (period shortened to 0.6 s so the test stays short): valve 2
+    opens while section 1 contracts and valve 1 while section 2 does; the net flow runs
+    one way; no fluid particle leaves the lumen; the run stays stable."""
+    res = run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.6, period=0.6,
+                             out=tmp_path, nframes=6))
+    assert "VALVE preset=tiny" in res.stdout
+    s = read_series(str(tmp_path))
+    figs = flow_figures(s, 0.6)
+    assert figs["n_outside_max"] == 0
+    assert figs["vmax"] < 1.0, figs
+    first = s["time"] < 0.3
+    second = s["time"] >= 0.3
+    gap0 = s["gap1"][0]
+    # section 1 (between valve 1 and valve 2) squeezes: valve 2 opens, valve 1 does not
+    assert s["gap2"][first].max() > 1.2 * gap0
+    assert s["gap1"][first].max() < 1.1 * gap0
+    # section 2 squeezes: valve 1 opens
+    assert s["gap1"][second].max() > 1.2 * gap0
+    assert figs["net_flow_per_cycle"] > 0
+    assert figs["backflow_fraction"] < 0.5
+    # leaflets never pass through each other: the two tips of a valve stay apart
+    assert min(s["gap1"].min(), s["gap2"].min()) > 0.2 * gap0
+    frames = read_dump_frames(tmp_path / "valve.dump")
+    assert len(frames) >= 6
+    d = frames[-1][2]
+    assert np.all(np.isfinite(d["vx"])) and len(d["id"]) == len(frames[0][2]["id"])
+
+
+def test_same_run_on_1_and_2_ranks(plugin_built, tiny_geometry, tmp_path):
+    dumps = []
+    for nprocs in (1, 2):
+        out = tmp_path / f"np{nprocs}"
+        out.mkdir()
+        run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.004, period=0.6,
+                           out=out, nframes=1), nprocs=nprocs)
+        dumps.append(read_dump_frames(out / "valve.dump")[-1][2])
+    a, b = dumps
+    for key in ("x", "y", "vx", "vy"):
+        scale = np.max(np.abs(a[key]))
+        assert np.max(np.abs(a[key] - b[key])) < 1e-9 * scale, key
