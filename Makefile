@@ -9,7 +9,7 @@ export OMPI_ALLOW_RUN_AS_ROOT := 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export OMP_NUM_THREADS := 1
 
-.PHONY: all setup build peer test test-unit test-python run bench clean format
+.PHONY: all setup build peer test test-unit test-python run run-quick validation bench clean format
 
 all: build
 
@@ -35,12 +35,29 @@ test-python: build peer
 
 test: test-unit test-python
 
-# The main job for now: Poiseuille start-up at three resolutions, against
-# the series solution, with its profile plot (the valve scene replaces it).
+# The main job: the valve scene (inputs/valve.in, small preset, one
+# contraction cycle of 3 s) on all cores, then its figures. About 20 minutes
+# on 2 cores; RUN_ARGS adds lmp -var options, e.g. RUN_ARGS="-var time 15".
+# run-quick: the tiny preset with the cycle compressed to 0.6 s (~1.5 min).
+RUN_ARGS ?=
 run: build
+	@mkdir -p $(RESULTS)/valve
+	mpirun --oversubscribe -np $(NPROC) lmp -in inputs/valve.in -var preset small \
+	    -var out $(RESULTS)/valve -log $(RESULTS)/valve/log.lammps $(RUN_ARGS)
+	$(PY) -m analysis.valve_plots $(RESULTS)/valve
+
+run-quick: build
+	@mkdir -p $(RESULTS)/valve-quick
+	lmp -in inputs/valve.in -var preset tiny -var time 0.6 -var period 0.6 \
+	    -var out $(RESULTS)/valve-quick -log $(RESULTS)/valve-quick/log.lammps $(RUN_ARGS)
+	$(PY) -m analysis.valve_plots $(RESULTS)/valve-quick --period 0.6
+
+# The validation profile plot (the first main job): Poiseuille start-up at
+# three resolutions against the series solution.
+validation: build
 	@mkdir -p $(RESULTS)/poiseuille
 	@for r in 10 20 40; do \
-	  echo "[run] Poiseuille start-up, L/dx = $$r"; \
+	  echo "[validation] Poiseuille start-up, L/dx = $$r"; \
 	  lmp -in inputs/validation/poiseuille.in -var res $$r -var out $(RESULTS)/poiseuille \
 	      -log $(RESULTS)/poiseuille/log.res$$r.lammps -screen none || exit 1; \
 	  grep "^POISEUILLE" $(RESULTS)/poiseuille/log.res$$r.lammps | tail -n 1; \

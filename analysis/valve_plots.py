@@ -66,13 +66,13 @@ def plot_series(s, png):
 
 
 def plot_velocity(frames, picks, png):
-    fig, axes = plt.subplots(len(picks), 1, figsize=(11, 2.6 * len(picks)), squeeze=False)
+    fig, axes = plt.subplots(len(picks), 1, figsize=(15, 2.4 * len(picks)), squeeze=False)
     vmax = max(np.max(np.hypot(f[2]["vx"], f[2]["vy"])[f[2]["type"] <= 2]) for _, f in picks)
     for ax, (label, (step, bounds, d)) in zip(axes[:, 0], picks):
         fluid = d["type"] <= 2
         speed = np.hypot(d["vx"], d["vy"])
-        sc = ax.scatter(d["x"][fluid] * 1e3, d["y"][fluid] * 1e3, c=speed[fluid], s=2,
-                        cmap="viridis", vmin=0, vmax=vmax, linewidths=0)
+        sc = ax.scatter(d["x"][fluid] * 1e3, d["y"][fluid] * 1e3, c=speed[fluid], s=7,
+                        cmap="turbo", vmin=0, vmax=vmax, linewidths=0)
         solid = ~fluid
         ax.scatter(d["x"][solid] * 1e3, d["y"][solid] * 1e3, c="k", s=1.5, linewidths=0)
         ax.set_aspect("equal")
