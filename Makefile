@@ -38,7 +38,7 @@ test: test-unit test-python
 # The main job: the valve scene (inputs/valve.in, small preset, one
 # contraction cycle of 3 s) on all cores, then its figures. About 20 minutes
 # on 2 cores; RUN_ARGS adds lmp -var options, e.g. RUN_ARGS="-var time 15".
-# run-quick: the tiny preset with the cycle compressed to 0.6 s (~1.5 min).
+# run-quick: the tiny preset with the cycle compressed to 0.6 s (~3 min).
 RUN_ARGS ?=
 run: build
 	@mkdir -p $(RESULTS)/valve

@@ -35,7 +35,8 @@ def flow_figures(s, period):
     t, q = s["time"], s["Q"]
     dt = np.gradient(t)
     out = {"t_end": float(t[-1]), "vmax": float(np.max(s["vmax"]))}
-    ncycles = int(t[-1] // period)
+    # the last thermo row lands a few steps before a cycle's end: count it as complete
+    ncycles = int((t[-1] + 0.02 * period) // period)
     per_cycle = [float(np.sum((q * dt)[(t >= k * period) & (t < (k + 1) * period)]))
                  for k in range(ncycles)]
     out["net_flow_per_cycle"] = float(np.mean(per_cycle)) if per_cycle else float(np.sum(q * dt))
