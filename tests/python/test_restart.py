@@ -13,9 +13,9 @@ atom_style atomic
 atom_modify map array
 region box block 0 2e-3 0 2e-3 -5e-5 5e-5 units box
 create_box 2 box
-include {ROOT}/inputs/include/sph_state.in
 lattice sq 1e-4 origin 0.5 0.5 0.0
 create_atoms 1 box
+include {ROOT}/inputs/include/sph_state.in
 region obstacle block 8e-4 1.2e-3 8e-4 1.2e-3 INF INF units box
 group obstacle region obstacle
 set group obstacle type 2

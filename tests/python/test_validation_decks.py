@@ -96,3 +96,12 @@ def test_predicted_density_damps_a_random_flow_that_halfstep_amplifies(plugin_bu
     assert runs["predict"]["pabs_growth"] < 0.2, runs
     assert runs["halfstep"]["pabs_growth"] > 2.0, runs
     assert runs["predict"]["momentum_drift"] < 1e-13
+
+
+def test_large_box_on_two_ranks_starts(plugin_built, tmp_path):
+    """Regression: 90k atoms created on 2 ranks. With the SPH state fix defined before
+    create_atoms, LAMMPS 29 Sep 2021 crashes there (create_atoms shrinks the per-atom
+    arrays, fix property/atom clears past their end); the decks define it after."""
+    s = summary(run_lmp(os.path.join(DECKS, "periodic_box.in"),
+                        dict(out=tmp_path, n=300, steps=2), nprocs=2).stdout, "PERIODIC_BOX")
+    assert s["atoms_change"] == 0
