@@ -5,7 +5,6 @@
 reads OUT/<flow>_res<R>_t<T>.dump, writes OUT/<flow>_profiles.png and
 OUT/<flow>_errors.csv (relative L2 error of vx per resolution and time).
 """
-import argparse
 import csv
 import os
 
@@ -15,7 +14,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from analysis.validate import TSTARS, analytic, channel_errors, dump_path, read_dump  # noqa: E402
+from analysis.validate import (TSTARS, analytic, channel_arguments, channel_errors,  # noqa: E402
+                               dump_path, read_dump)
 
 
 def plot(flow, out, resolutions, L, nu, drive):
@@ -53,17 +53,9 @@ def plot(flow, out, resolutions, L, nu, drive):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("flow", choices=["poiseuille", "couette"])
-    ap.add_argument("out")
-    ap.add_argument("--res", type=int, nargs="+", required=True)
-    ap.add_argument("--L", type=float, default=1e-3)
-    ap.add_argument("--nu", type=float, default=1e-6)
-    ap.add_argument("--drive", type=float, default=None,
-                    help="F per mass (Poiseuille, default 1e-4) or V0 (Couette, default 2.5e-5)")
-    a = ap.parse_args(argv)
-    drive = a.drive if a.drive is not None else (1e-4 if a.flow == "poiseuille" else 2.5e-5)
-    png, rows = plot(a.flow, a.out, a.res, a.L, a.nu, drive)
+    ap, finish = channel_arguments(__doc__.splitlines()[0])
+    a = finish(ap.parse_args(argv))
+    png, rows = plot(a.flow, a.out, a.res, a.L, a.nu, a.drive)
     for r in rows:
         print(f"{r['flow']} res={r['res']} nu*t/L^2={r['tstar']:g} rel_L2={r['rel_l2']:.4%}")
     print(f"wrote {png}")

@@ -182,8 +182,11 @@ def crossings_summary(dump, nb):
     return f"crossed_max={max(counts)} frames={len(frames)} body_side={nb}"
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def channel_arguments(description):
+    """The command line shared by the channel-deck tools: flow, dump folder, resolutions, case.
+
+    Returns (parser, finish), where finish(args) fills in the flow's default drive."""
+    ap = argparse.ArgumentParser(description=description)
     ap.add_argument("flow", choices=["poiseuille", "couette", "fsi_couette"])
     ap.add_argument("out", help="folder holding the deck's dumps")
     ap.add_argument("--res", type=int, nargs="+", required=True)
@@ -191,10 +194,19 @@ def main(argv=None):
     ap.add_argument("--nu", type=float, default=1e-6)
     ap.add_argument("--drive", type=float, default=None,
                     help="F per mass (Poiseuille, default 1e-4) or V0 (Couette, default 2.5e-5)")
-    a = ap.parse_args(argv)
-    drive = a.drive if a.drive is not None else (1e-4 if a.flow == "poiseuille" else 2.5e-5)
+
+    def finish(a):
+        if a.drive is None:
+            a.drive = 1e-4 if a.flow.endswith("poiseuille") else 2.5e-5
+        return a
+    return ap, finish
+
+
+def main(argv=None):
+    ap, finish = channel_arguments(__doc__.splitlines()[0])
+    a = finish(ap.parse_args(argv))
     for r in a.res:
-        print(channel_summary(a.flow, a.out, r, a.L, a.nu, drive))
+        print(channel_summary(a.flow, a.out, r, a.L, a.nu, a.drive))
 
 
 if __name__ == "__main__":
