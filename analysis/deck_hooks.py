@@ -6,37 +6,38 @@ dmpvalve folder on sys.path and hands over to the analysis modules.
 import sys
 
 
-def channel_summary(root, flow, out, res, L, nu, drive):
+def _on_path(root):
+    """Puts the dmpvalve folder first on sys.path so 'analysis' and 'geometry' import."""
     if root not in sys.path:
         sys.path.insert(0, root)
+
+
+def channel_summary(root, flow, out, res, L, nu, drive):
+    _on_path(root)
     from analysis.validate import channel_summary as summary
     return summary(flow, out, res, L, nu, drive)
 
 
 def hydrostatic_summary(root, dump, res, rho0, c0, g, H, dx):
-    if root not in sys.path:
-        sys.path.insert(0, root)
+    _on_path(root)
     from analysis.validate import hydrostatic_summary as summary
     return summary(dump, res, rho0, c0, g, H, dx)
 
 
 def cantilever_summary(root, trace, defl, defl_ref, omega_ref):
-    if root not in sys.path:
-        sys.path.insert(0, root)
+    _on_path(root)
     from analysis.validate import cantilever_summary as summary
     return summary(trace, defl, defl_ref, omega_ref)
 
 
 def fsi_box_summary(root, dump, nb):
-    if root not in sys.path:
-        sys.path.insert(0, root)
+    _on_path(root)
     from analysis.validate import crossings_summary
     return crossings_summary(dump, nb)
 
 
 def largest_cluster(root, dump):
-    if root not in sys.path:
-        sys.path.insert(0, root)
+    _on_path(root)
     from analysis.validate import read_dump
     import numpy as np
     ids = read_dump(dump)["c_clus"].astype(int)
@@ -45,8 +46,7 @@ def largest_cluster(root, dump):
 
 def adhered_count(root, dump, cutoff):
     """Sticky particles (type 2) within cutoff of any solid particle (type 3)."""
-    if root not in sys.path:
-        sys.path.insert(0, root)
+    _on_path(root)
     from scipy.spatial import cKDTree
     import numpy as np
     from analysis.validate import read_dump

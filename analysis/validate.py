@@ -14,15 +14,11 @@ TSTARS = (0.05, 0.1, 0.5)
 
 
 def read_dump(path):
-    """One-frame LAMMPS text dump -> dict of numpy columns (keys from the ITEM: ATOMS line)."""
-    with open(path) as fh:
-        lines = fh.readlines()
-    for k, line in enumerate(lines):
-        if line.startswith("ITEM: ATOMS"):
-            names = line.split()[2:]
-            data = np.loadtxt(lines[k + 1:], ndmin=2)
-            return {n: data[:, i] for i, n in enumerate(names)}
-    raise ValueError(f"{path}: no 'ITEM: ATOMS' section; is it a LAMMPS dump?")
+    """First frame of a LAMMPS text dump -> dict of numpy columns (keys from ITEM: ATOMS)."""
+    frames = read_dump_frames(path)
+    if not frames:
+        raise ValueError(f"{path}: no 'ITEM: ATOMS' section; is it a LAMMPS dump?")
+    return frames[0][2]
 
 
 def analytic(flow, y, t, L, nu, drive):

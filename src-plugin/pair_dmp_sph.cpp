@@ -330,8 +330,8 @@ void PairDMPSPH::prepare_step()
     memory->create(packed, (bigint) nmax_packed * MAX_STRIDE, "pair:packed");
   }
 
-  const int mirror = (noslip == NOSLIP_MIRROR);
-  const int stride = 2 * dim + 3 + (mirror ? dim : 0);
+  const int use_mirror = (noslip == NOSLIP_MIRROR);
+  const int stride = 2 * dim + 3 + (use_mirror ? dim : 0);
   for (int i = 0; i < nall; i++) {
     double *p = packed + (bigint) i * stride;
     const int t = type[i];
@@ -355,8 +355,8 @@ void PairDMPSPH::prepare_step()
       p[2 * dim + 1] = 0.0;
     }
     p[2 * dim + 2] = m;
-    if (mirror)
-      for (int d = 0; d < dim; d++) p[2 * dim + 3 + d] = this->mirror->uvisc[i][d];
+    if (use_mirror)
+      for (int d = 0; d < dim; d++) p[2 * dim + 3 + d] = mirror->uvisc[i][d];
   }
 }
 
@@ -371,23 +371,23 @@ void PairDMPSPH::compute(int eflag, int vflag)
   // tally per pair whenever LAMMPS asks for energy/virial: fdotr covers the
   // global virial only, per-atom virials (compute stress/atom) need the tally
   const bool ev = evflag;
-  const int mirror = (noslip == NOSLIP_MIRROR);
+  const int use_mirror = (noslip == NOSLIP_MIRROR);
   // clang-format off
   if (domain->dimension == 2) {
     if (newton) {
-      if (uniform) { if (mirror) eval<2,1,1,1>(ev); else eval<2,1,1,0>(ev); }
-      else         { if (mirror) eval<2,1,0,1>(ev); else eval<2,1,0,0>(ev); }
+      if (uniform) { if (use_mirror) eval<2,1,1,1>(ev); else eval<2,1,1,0>(ev); }
+      else         { if (use_mirror) eval<2,1,0,1>(ev); else eval<2,1,0,0>(ev); }
     } else {
-      if (uniform) { if (mirror) eval<2,0,1,1>(ev); else eval<2,0,1,0>(ev); }
-      else         { if (mirror) eval<2,0,0,1>(ev); else eval<2,0,0,0>(ev); }
+      if (uniform) { if (use_mirror) eval<2,0,1,1>(ev); else eval<2,0,1,0>(ev); }
+      else         { if (use_mirror) eval<2,0,0,1>(ev); else eval<2,0,0,0>(ev); }
     }
   } else {
     if (newton) {
-      if (uniform) { if (mirror) eval<3,1,1,1>(ev); else eval<3,1,1,0>(ev); }
-      else         { if (mirror) eval<3,1,0,1>(ev); else eval<3,1,0,0>(ev); }
+      if (uniform) { if (use_mirror) eval<3,1,1,1>(ev); else eval<3,1,1,0>(ev); }
+      else         { if (use_mirror) eval<3,1,0,1>(ev); else eval<3,1,0,0>(ev); }
     } else {
-      if (uniform) { if (mirror) eval<3,0,1,1>(ev); else eval<3,0,1,0>(ev); }
-      else         { if (mirror) eval<3,0,0,1>(ev); else eval<3,0,0,0>(ev); }
+      if (uniform) { if (use_mirror) eval<3,0,1,1>(ev); else eval<3,0,1,0>(ev); }
+      else         { if (use_mirror) eval<3,0,0,1>(ev); else eval<3,0,0,0>(ev); }
     }
   }
   // clang-format on
