@@ -9,7 +9,7 @@ export OMPI_ALLOW_RUN_AS_ROOT := 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export OMP_NUM_THREADS := 1
 
-.PHONY: all setup build peer test test-unit test-python run run-quick validation bench clean format
+.PHONY: all setup build peer test test-unit test-python run run-quick sweep validation bench clean format
 
 all: build
 
@@ -36,9 +36,10 @@ test-python: build peer
 test: test-unit test-python
 
 # The main job: the valve scene (inputs/valve.in, small preset, one
-# contraction cycle of 3 s) on all cores, then its figures. About 20 minutes
-# on 2 cores; RUN_ARGS adds lmp -var options, e.g. RUN_ARGS="-var time 15".
-# run-quick: the tiny preset with the cycle compressed to 0.6 s (~3 min).
+# contraction cycle of 3 s) on all cores, then its figures (velocity field,
+# leaflet gaps, flow rate, agglomerates). About 25 minutes on 2 cores;
+# RUN_ARGS adds lmp -var options, e.g. RUN_ARGS="-var time 15 -var eps 1e-7".
+# run-quick: the tiny preset, one cycle (~5 minutes on 2 cores).
 RUN_ARGS ?=
 run: build
 	@mkdir -p $(RESULTS)/valve
@@ -48,9 +49,18 @@ run: build
 
 run-quick: build
 	@mkdir -p $(RESULTS)/valve-quick
-	lmp -in inputs/valve.in -var preset tiny -var time 0.6 -var period 0.6 \
+	mpirun --oversubscribe -np $(NPROC) lmp -in inputs/valve.in -var preset tiny \
 	    -var out $(RESULTS)/valve-quick -log $(RESULTS)/valve-quick/log.lammps $(RUN_ARGS)
-	$(PY) -m analysis.valve_plots $(RESULTS)/valve-quick --period 0.6
+	$(PY) -m analysis.valve_plots $(RESULTS)/valve-quick
+
+# The reduced reproduction of the paper's eps sweep (doc/sweep.md): tiny
+# preset, 5 s (1.7 cycles) per eps, 8 eps values two at a time: ~50 minutes
+# on 2 cores; resumable (finished runs are kept). Figures 3-6 and report.md
+# in results/sweep. SWEEP_ARGS adds options of analysis.sweep.
+SWEEP_ARGS ?=
+sweep: build
+	$(PY) -m analysis.sweep --out $(RESULTS)/sweep --preset tiny --time 5 --nframes 40 \
+	    --jobs $(NPROC) $(SWEEP_ARGS)
 
 # The validation profile plot (the first main job): Poiseuille start-up at
 # three resolutions against the series solution.

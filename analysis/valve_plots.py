@@ -6,7 +6,11 @@ reads OUT/valve_thermo.txt (written by inputs/valve.in) and OUT/valve.dump, writ
 OUT/valve_series.png (gaps of both valves, flow rate, contraction force against time),
 OUT/valve_velocity.png (velocity magnitude when section 1 and when section 2 contract,
 the paper's Figure 3) and OUT/valve_summary.csv (cycle figures: net flow per cycle,
-backflow fraction, maximum speed, gap ranges).
+backflow fraction, maximum speed, gap ranges). With the deck's run record
+OUT/valve_run.txt (period, dt, the scene folder) it also writes the agglomerate series of
+the run, OUT/valve_agglomerates.csv and OUT/valve_agglomerates.png (mean and largest size
+against time, near the leaflets and elsewhere; analysis.agglomerates). --period overrides
+the record's period (3 s without a record).
 """
 import argparse
 import csv
@@ -45,6 +49,28 @@ def flow_figures(s, period):
         out[f"{g}_min"], out[f"{g}_max"] = float(np.min(s[g])), float(np.max(s[g]))
     out["n_outside_max"] = int(np.max(s["n_outside"]))
     return out
+
+
+def escaped_fluid(frame, dx, lx):
+    """Fluid particles (types 1, 2) beyond the walls in one dump frame: |y| more than dx/2
+    beyond the outermost solid particle on their side, in their 2 dx wide column of x and
+    the two next to it (periodic in x). Unlike the deck's n_outside (a fixed |y| bound, which
+    a flexible section bulging outward under a strong force legitimately exceeds), this
+    follows the walls wherever they move, so it counts only fluid that got through one."""
+    _, _, d = frame
+    solid = d["type"] >= 3
+    nb = max(1, int(round(lx / (2 * dx))))
+    col = np.floor(np.mod(d["x"], lx) / lx * nb).astype(int) % nb
+    up = d["y"] >= 0
+    env = np.full((2, nb), -np.inf)
+    for side, sel in ((0, up), (1, ~up)):
+        m = solid & sel
+        np.maximum.at(env[side], col[m], np.abs(d["y"][m]))
+    env = np.maximum(np.maximum(env, np.roll(env, 1, axis=1)), np.roll(env, -1, axis=1))
+    fluid = d["type"] <= 2
+    side = np.where(up, 0, 1)
+    beyond = np.abs(d["y"]) > env[side, col] + 0.5 * dx
+    return int(np.count_nonzero(fluid & beyond))
 
 
 def plot_series(s, png):
@@ -86,28 +112,89 @@ def plot_velocity(frames, picks, png):
     plt.close(fig)
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("out", help="folder of a valve run")
-    ap.add_argument("--period", type=float, default=3.0)
-    a = ap.parse_args(argv)
-    s = read_series(a.out)
-    figs = flow_figures(s, a.period)
-    plot_series(s, os.path.join(a.out, "valve_series.png"))
-    frames = read_dump_frames(os.path.join(a.out, "valve.dump"))
-    # the paper's Figure 3: one frame while section 1 contracts, one while section 2 does
+def phase_frames(s, frames):
+    """The paper's Figure 3: the dumped frame nearest the middle of each section's last
+    active phase (its force above half the maximum: the last cycle, when the flow has
+    settled best), as [(label, frame)]; the last frame when no section was pushed. Frame
+    times are their steps scaled to the series' last time."""
     times = s["time"]
+    step_times = np.array([f[0] for f in frames], dtype=float)
     picks = []
     for label, col in (("section 1 contracting", "F1"), ("section 2 contracting", "F2")):
         active = np.nonzero(s[col] > 0.5 * np.max(s[col]))[0] if np.max(s[col]) > 0 else []
         if len(active):
+            active = np.split(active, np.flatnonzero(np.diff(active) > 1) + 1)[-1]
             t_pick = times[active[len(active) // 2]]
-            step_times = np.array([f[0] for f in frames], dtype=float)
             k = int(np.argmin(np.abs(step_times / step_times.max() * times[-1] - t_pick)))
             picks.append((f"{label} (t = {t_pick:.2f} s)", frames[k]))
-    if not picks:
-        picks = [("last frame", frames[-1])]
+    return picks or [("last frame", frames[-1])]
+
+
+def read_run_record(out):
+    """OUT/valve_run.txt ("key value" lines written by inputs/valve.in) as a dict; {} when
+    the run predates it."""
+    path = os.path.join(out, "valve_run.txt")
+    rec = {}
+    if os.path.isfile(path):
+        with open(path) as fh:
+            for line in fh:
+                k, _, v = line.strip().partition(" ")
+                if k:
+                    try:
+                        rec[k] = float(v)
+                    except ValueError:
+                        rec[k] = v
+    return rec
+
+
+def agglomerate_figures(out, rec, quiet=True):
+    """Agglomerate series of the run's dump with the scene's near-leaflet regions; returns
+    the last frame's row, None when the scene's valve.json cannot be found."""
+    from analysis import agglomerates
+    geom = str(rec.get("geom", ""))
+    js = next((p for p in (os.path.join(geom, "valve.json"),
+                           os.path.join(os.path.dirname(out), geom, "valve.json"))
+               if geom and os.path.isfile(p)), None)
+    if js is None:
+        return None
+    meta = agglomerates.read_valve_json(js)
+    rows, _, _, _ = agglomerates.analyse(
+        os.path.join(out, "valve.dump"),
+        agglomerates.default_cutoff(agglomerates.rstar_from_json(meta)),
+        polygons=agglomerates.polygons_from_json(meta), dt=rec.get("dt"), quiet=quiet)
+    agglomerates.write_series(rows, os.path.join(out, "valve_agglomerates.csv"))
+    agglomerates.plot_mean_size(rows, os.path.join(out, "valve_agglomerates.png"),
+                                title=f"sticky particles, eps = {rec.get('eps', float('nan')):g} J")
+    return rows[-1]
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("out", help="folder of a valve run")
+    ap.add_argument("--period", type=float,
+                    help="contraction cycle (s); default the run record's, else 3")
+    a = ap.parse_args(argv)
+    rec = read_run_record(a.out)
+    period = a.period or float(rec.get("period", 3.0))
+    s = read_series(a.out)
+    figs = flow_figures(s, period)
+    plot_series(s, os.path.join(a.out, "valve_series.png"))
+    frames = read_dump_frames(os.path.join(a.out, "valve.dump"))
+    picks = phase_frames(s, frames)
     plot_velocity(frames, picks, os.path.join(a.out, "valve_velocity.png"))
+    geom = str(rec.get("geom", ""))
+    js = os.path.join(geom, "valve.json")
+    if geom and os.path.isfile(js):
+        import json
+        with open(js) as fh:
+            lay = json.load(fh)["derived"]
+        figs["n_escaped_max"] = max(escaped_fluid(f, lay["dx"], lay["Lx"]) for f in frames)
+    last = agglomerate_figures(a.out, rec)
+    if last is not None:
+        figs.update(agglomerates_final_mean=last["mean_size"],
+                    agglomerates_final_largest=last["largest"],
+                    agglomerates_final_mean_near=last["mean_near"],
+                    agglomerates_final_mean_far=last["mean_far"])
     with open(os.path.join(a.out, "valve_summary.csv"), "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["quantity", "value"])

@@ -60,7 +60,9 @@ PHYSICS_DEFAULTS = {
     "mu": 0.0035,          # Pa s
     "h_over_dx": 2.5,      # SPH support radius h = 2.5 dx (Table 1: 2.5e-4 at dx 1e-4)
     "Krep_ref": 1.0e-4,    # J, 12-6 repulsion constant at dx_ref
-    "F_ref": 0.008,        # N, contraction force per particle at dx_ref
+    "F_ref": 0.008,        # N, contraction force per particle at dx_ref (Table 1)
+    "F_calib": 0.2,        # F_contract = F_calib F_ref dx/dx_ref: our scene reaches the
+                           # paper's vmax ~0.04 m/s at F/5 (doc/valve.md, "Calibration of F")
     "dx_ref": 1.0e-4,      # the paper's particle spacing
     "Kb_flex": 1.0e5,      # LAMMPS harmonic K (E = K (r - r0)^2), flexible wall
     "Kb_leaf": 5.0e6,      # LAMMPS harmonic K, leaflets
@@ -135,7 +137,7 @@ def layout(p):
     """Checks the parameters and returns the derived layout (dict), or raises GeometryError."""
     _positive(p, ["dx", "D", "valve_length", "flex_length", "leaflet_length", "sinus_length",
                   "near_band", "rho0", "c0", "h_over_dx", "dx_ref", "period", "fluid_clearance"])
-    _positive(p, ["anchor_offset", "sinus_depth", "ymargin", "mu", "Krep_ref", "F_ref",
+    _positive(p, ["anchor_offset", "sinus_depth", "ymargin", "mu", "Krep_ref", "F_ref", "F_calib",
                   "Kb_flex", "Kb_leaf", "gamma_flex", "gamma_leaf"], allow_zero=True)
     dx = float(p["dx"])
     sf = p["sticky_fraction"]
@@ -332,6 +334,7 @@ class Scene:
     bodies: dict = field(default_factory=dict)   # name -> {mol, ids [lo, hi], n, ...}
     leaflets: dict = field(default_factory=dict)
     near_leaflet: dict = field(default_factory=dict)
+    sticky_draw: str = "separated"    # how the sticky particles were drawn (draw_sticky)
 
     @property
     def natoms(self):
@@ -389,6 +392,28 @@ def point_in_polygon(x, y, polygon):
     return Path(np.asarray(polygon)).contains_points(np.column_stack([x, y]))
 
 
+def draw_sticky(fx, fy, dx, nx, nst, rng):
+    """Indices of the nst sticky particles among the fluid sites (fx, fy), and the draw used.
+
+    The paper starts with every sticky particle on its own (its Figure 4 starts at mean size
+    1). A plain random draw at 10% puts about 0.8 sticky particles within the agglomerate
+    cutoff (1.83 dx, analysis/agglomerates.py) of each sticky one, so the scene would start
+    with mean size ~1.4. The draw is therefore made on one of the four 2 dx sublattices of the
+    fluid lattice (offset chosen by the seed): any two sticky particles start at least 2 dx
+    apart, and the sites stay uniformly spread. It holds up to ~25% of the fluid; beyond that
+    (a user's sticky_fraction) the draw falls back to plain random, recorded in valve.json."""
+    i = np.rint(fx / dx - 0.5).astype(np.int64)
+    j = np.rint(fy / dx - 0.5).astype(np.int64)
+    a, b = rng.integers(0, 2, size=2)
+    cand = (i % 2 == a) & (j % 2 == b)
+    if nx % 2:   # odd lattice in x: the sites i = 0 and nx - 1 are neighbours across the boundary
+        cand &= i != (nx - 1 if a == 0 else -1)
+    cand = np.flatnonzero(cand)
+    if nst <= len(cand):
+        return rng.choice(cand, size=nst, replace=False), "separated"
+    return rng.choice(len(fx), size=nst, replace=False), "random"
+
+
 def build(params, quiet=False):
     """Builds the scene in memory (nothing written). Raises GeometryError on bad parameters."""
     p = dict(params)
@@ -438,11 +463,13 @@ def build(params, quiet=False):
     rng = np.random.default_rng(p["seed"])
     nst = int(round(p["sticky_fraction"] * nfl))
     ftype = np.full(nfl, T_FLUID)
-    ftype[rng.choice(nfl, size=nst, replace=False)] = T_STICKY
-    progress(f"fluid: {nfl} particles, {nst} of them sticky (seed {p['seed']})", quiet)
+    pick, sticky_draw = draw_sticky(fx, fy, dx, nx, nst, rng)
+    ftype[pick] = T_STICKY
+    progress(f"fluid: {nfl} particles, {nst} of them sticky (seed {p['seed']}, {sticky_draw} "
+             f"draw)", quiet)
 
     # assemble: IDs follow the piece order, then the fluid
-    sc = Scene(params=p, lay=lay)
+    sc = Scene(params=p, lay=lay, sticky_draw=sticky_draw)
     xs_, ys_, ts_, ms_, bs_ = [], [], [], [], []
     nxt = 1
     for pc in pieces:
@@ -530,7 +557,7 @@ def derived(sc):
         "mass": p["rho0"] * dx ** 2, "rstar": dx, "Krep": p["Krep_ref"] * s ** 2,
         "Kb_flex": p["Kb_flex"], "Kb_leaf": p["Kb_leaf"],
         "gamma_flex": p["gamma_flex"], "gamma_leaf": p["gamma_leaf"],
-        "F_contract": p["F_ref"] * s, "period": p["period"], "yaxis": p["yaxis"],
+        "F_contract": p["F_calib"] * p["F_ref"] * s, "period": p["period"], "yaxis": p["yaxis"],
         "Lx": lay["Lx"], "D": lay["D"], "xvalve1": lay["xtip"][0], "xvalve2": lay["xtip"][1],
         "xflow": lay["XF"][0] + lay["Lf"] / 2,
         "tip_v1_up": lf["leaf_v1_up"]["tip_id"], "tip_v1_lo": lf["leaf_v1_lo"]["tip_id"],
@@ -540,6 +567,7 @@ def derived(sc):
         "r0_leaf": r0[B_LEAF], "r0_leaf_diag": r0[B_LEAF_DIAG],
         "nfluid": c["fluid"], "nsticky": c["sticky"], "nfixed": c["fixed"],
         "nflex": c["flexible"], "nleaf": c["leaflet"], "nanchor": c["anchor"],
+        "natoms": sc.natoms, "nbonds": int(len(sc.bonds)),
     }
 
 
@@ -557,7 +585,7 @@ PARAM_VARS = [
     ("Kb_leaf", "index", "leaflet bond K, LAMMPS harmonic E = K (r-r0)^2 (J/m^2 per m)"),
     ("gamma_flex", "index", "fix viscous damping of the flexible wall (kg/s)"),
     ("gamma_leaf", "index", "fix viscous damping of the leaflets (kg/s)"),
-    ("F_contract", "index", "contraction force per particle: 0.008 N * dx/1e-4 (N per metre)"),
+    ("F_contract", "index", "contraction force per particle: F_calib 0.008 N * dx/1e-4 (N per metre)"),
     ("period", "index", "contraction cycle (s): section 1 first half, section 2 second"),
     ("yaxis", "equal", "y of the channel axis (m)"),
     ("Lx", "equal", "period of the scene in x = box length (m)"),
@@ -580,6 +608,8 @@ PARAM_VARS = [
     ("nflex", "equal", "number of flexible wall particles incl. their anchors (mol 2, 3)"),
     ("nleaf", "equal", "number of leaflet particles incl. their anchors (mol 11-22)"),
     ("nanchor", "equal", "number of anchored solid particles (type 6)"),
+    ("natoms", "equal", "number of particles in valve.data (checked by inputs/valve.in)"),
+    ("nbonds", "equal", "number of LSM bonds in valve.data (checked by inputs/valve.in)"),
 ]
 
 
@@ -685,6 +715,7 @@ def metadata(sc):
         "bodies": sc.bodies,
         "leaflets": sc.leaflets,
         "near_leaflet": sc.near_leaflet,
+        "sticky_draw": sc.sticky_draw,
     }
 
 

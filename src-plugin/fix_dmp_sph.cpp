@@ -31,21 +31,34 @@
 #include "force.h"
 #include "group.h"
 #include "memory.h"
+#include "pair.h"
 #include "update.h"
+#include "utils.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
+#include <string>
 
 using namespace LAMMPS_NS;
 using namespace FixConst;
 
+// the values of the keywords, in the order of their lists in the constructor
 enum { VEST_INIT, VEST_KEEP };
 enum { DENSITY_PREDICT, DENSITY_HALFSTEP };
+enum { DTLIMIT_ERROR, DTLIMIT_WARN, DTLIMIT_NONE };
+
+// Courant factor of the acoustic time-step rule dt <= CFL_MAX h / (c0 + |v|max), h the
+// kernel support radius (Monaghan 1992 with h = the support; doc/fix_dmp_sph.md)
+static constexpr double CFL_MAX = 0.25;
 
 /* ---------------------------------------------------------------------- */
 
 FixDMPSPH::FixDMPSPH(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), stationary(0), vest_mode(VEST_INIT), vest_ready(0),
-    density(DENSITY_PREDICT), drho_old(nullptr), dtv(0.0), dtf(0.0)
+    density(DENSITY_PREDICT), check_every(100), maxdev(0.5), dtlimit(DTLIMIT_ERROR),
+    drho_old(nullptr), dtv(0.0), dtf(0.0), pair_rho0(nullptr), h_crit(0.0), c_crit(0.0),
+    dt_warned(0)
 {
   int iarg = 3;
   while (iarg < narg) {
@@ -53,43 +66,52 @@ FixDMPSPH::FixDMPSPH(LAMMPS *lmp, int narg, char **arg) :
       stationary = 1;
       iarg++;
     } else if (strcmp(arg[iarg], "vest") == 0) {
-      if (iarg + 2 > narg)
-        error->all(FLERR, "fix {} dmp/sph: keyword 'vest' needs a value, 'init' or 'keep'", id);
-      if (strcmp(arg[iarg + 1], "init") == 0)
-        vest_mode = VEST_INIT;
-      else if (strcmp(arg[iarg + 1], "keep") == 0)
-        vest_mode = VEST_KEEP;
-      else
-        error->all(FLERR, "fix {} dmp/sph: vest value '{}' is not 'init' or 'keep'", id,
-                   arg[iarg + 1]);
+      vest_mode = keyword_choice(narg, arg, iarg, {"init", "keep"}); // VEST_INIT, _KEEP
       iarg += 2;
     } else if (strcmp(arg[iarg], "density") == 0) {
+      density = keyword_choice(narg, arg, iarg, {"predict", "halfstep"});
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "check") == 0) {
       if (iarg + 2 > narg)
-        error->all(FLERR, "fix {} dmp/sph: keyword 'density' needs a value, 'predict' or "
-                          "'halfstep'", id);
-      if (strcmp(arg[iarg + 1], "predict") == 0)
-        density = DENSITY_PREDICT;
-      else if (strcmp(arg[iarg + 1], "halfstep") == 0)
-        density = DENSITY_HALFSTEP;
-      else
-        error->all(FLERR, "fix {} dmp/sph: density value '{}' is not 'predict' or 'halfstep'",
+        error->all(FLERR, "fix {} dmp/sph: keyword 'check' needs a step interval N >= 0", id);
+      check_every = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
+      if (check_every < 0)
+        error->all(FLERR,
+                   "fix {} dmp/sph: check interval {} must be >= 0 (0 turns the "
+                   "stability checks off)",
+                   id, check_every);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "maxdev") == 0) {
+      if (iarg + 2 > narg)
+        error->all(FLERR, "fix {} dmp/sph: keyword 'maxdev' needs a value > 0", id);
+      maxdev = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (!(maxdev > 0.0))
+        error->all(FLERR,
+                   "fix {} dmp/sph: maxdev {} must be > 0 (largest |rho/rho0 - 1| "
+                   "tolerated, default 0.5)",
                    id, arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "dtlimit") == 0) {
+      dtlimit = keyword_choice(narg, arg, iarg, {"error", "warn", "none"});
       iarg += 2;
     } else
       error->all(FLERR,
                  "fix {} dmp/sph: unknown keyword '{}'; the keywords are 'stationary', "
-                 "'vest init|keep' and 'density predict|halfstep'",
+                 "'vest init|keep', 'density predict|halfstep', 'check N', 'maxdev X' and "
+                 "'dtlimit error|warn|none'",
                  id, arg[iarg]);
   }
 
   if (stationary && vest_mode == VEST_KEEP && comm->me == 0)
-    error->warning(FLERR, "fix {} dmp/sph: 'vest keep' has no effect with 'stationary' (atoms "
-                          "that no moving fix dmp/sph integrates enter with their velocity v)",
+    error->warning(FLERR,
+                   "fix {} dmp/sph: 'vest keep' has no effect with 'stationary' (atoms "
+                   "that no moving fix dmp/sph integrates enter with their velocity v)",
                    id);
   // stationary mode moves nothing, so it may share atoms with fix move
   // (a moving wall) without LAMMPS reporting a double integration
   time_integrate = stationary ? 0 : 1;
-  restart_global = 1;    // carries vest_ready, so a restart keeps vest bit for bit
+  nevery = check_every > 0 ? check_every : 1; // end_of_step: the stability checks
+  restart_global = 1; // carries vest_ready, so a restart keeps vest bit for bit
   state = DMP::find_sph_state(lmp, "fix dmp/sph");
 
   // drho_old lives from initial to final integrate, across atom migration
@@ -103,6 +125,32 @@ FixDMPSPH::~FixDMPSPH()
   memory->destroy(drho_old);
 }
 
+/* ----------------------------------------------------------------------
+   keyword with one of a fixed list of values: the value's index (the
+   enums above follow the lists' order), or an error naming the keyword,
+   the bad value and the choices
+------------------------------------------------------------------------- */
+
+int FixDMPSPH::keyword_choice(int narg, char **arg, int iarg,
+                              std::initializer_list<const char *> names)
+{
+  std::string list;
+  int k = 0;
+  for (const char *n : names) {
+    list += fmt::format("{}'{}'", k == 0 ? "" : (k + 1 == (int)names.size() ? " or " : ", "), n);
+    k++;
+  }
+  if (iarg + 2 > narg)
+    error->all(FLERR, "fix {} dmp/sph: keyword '{}' needs a value, {}", id, arg[iarg], list);
+  k = 0;
+  for (const char *n : names) {
+    if (strcmp(arg[iarg + 1], n) == 0) return k;
+    k++;
+  }
+  error->all(FLERR, "fix {} dmp/sph: {} value '{}' is not {}", id, arg[iarg], arg[iarg + 1], list);
+  return -1;
+}
+
 /* ---------------------------------------------------------------------- */
 
 int FixDMPSPH::setmask()
@@ -110,7 +158,8 @@ int FixDMPSPH::setmask()
   int mask = 0;
   mask |= INITIAL_INTEGRATE;
   mask |= FINAL_INTEGRATE;
-  mask |= PRE_FORCE;    // for setup_pre_force only; pre_force() is the empty default
+  mask |= PRE_FORCE; // for setup_pre_force only; pre_force() is the empty default
+  if (check_every > 0) mask |= END_OF_STEP;
   return mask;
 }
 
@@ -121,6 +170,124 @@ void FixDMPSPH::init()
   state = DMP::find_sph_state(lmp, "fix dmp/sph");
   DMP::check_masses(lmp, "fix dmp/sph");
   reset_dt();
+  find_pair_limits();
+  check_timestep(0.0);
+}
+
+/* ----------------------------------------------------------------------
+   rho0 per type and the smallest h/c0 of pair dmp/sph (none: no checks)
+------------------------------------------------------------------------- */
+
+void FixDMPSPH::find_pair_limits()
+{
+  pair_rho0 = nullptr;
+  h_crit = c_crit = 0.0;
+  Pair *pair = force->pair_match("dmp/sph", 0);
+  if (!pair) return;
+  int dim = 0;
+  pair_rho0 = (double *)pair->extract("rho0", dim);
+  const auto *c0 = (double *)pair->extract("c0", dim);
+  auto **cut = (double **)pair->extract("cut", dim);
+  if (!pair_rho0 || !c0 || !cut) return;
+  const int ntypes = atom->ntypes;
+  for (int i = 1; i <= ntypes; i++)
+    for (int j = i; j <= ntypes; j++) {
+      const double c = std::max(c0[i], c0[j]);
+      if (cut[i][j] > 0.0 && c > 0.0 && (c_crit == 0.0 || cut[i][j] / c < h_crit / c_crit)) {
+        h_crit = cut[i][j];
+        c_crit = c;
+      }
+    }
+}
+
+/* ----------------------------------------------------------------------
+   dt against the acoustic limit CFL_MAX h / (c0 + vmax) of the pair with
+   the smallest h/c0: above it the explicit scheme is unstable
+   (doc/fix_dmp_sph.md, "Stability checks")
+------------------------------------------------------------------------- */
+
+void FixDMPSPH::check_timestep(double vmax)
+{
+  if (dtlimit == DTLIMIT_NONE || c_crit <= 0.0 || stationary) return;
+  const double limit = CFL_MAX * h_crit / (c_crit + vmax);
+  if (update->dt <= limit) return;
+  const std::string msg = fmt::format(
+      "fix {} dmp/sph: timestep {:.6g} is above the acoustic limit {} h/(c0 + |v|max) = {:.6g} "
+      "(h = {:.6g}, c0 = {:.6g}, |v|max = {:.6g}); reduce the timestep (inputs/valve.in: -var "
+      "cfl, default 0.1); 'dtlimit warn' reports it and goes on",
+      id, update->dt, CFL_MAX, limit, h_crit, c_crit, vmax);
+  if (dtlimit == DTLIMIT_ERROR) error->all(FLERR, msg);
+  if (comm->me == 0 && !dt_warned) error->warning(FLERR, msg);
+  dt_warned = 1;
+}
+
+/* ----------------------------------------------------------------------
+   every check_every steps: every integrated atom has finite x, v, rho,
+   |rho/rho0 - 1| <= maxdev, and dt obeys the acoustic limit with the
+   largest speed; otherwise stop with the atom, its values and the fix,
+   before a NaN spreads or atoms are lost
+------------------------------------------------------------------------- */
+
+void FixDMPSPH::end_of_step()
+{
+  const int nlocal = atom->nlocal;
+  const int *mask = atom->mask;
+  const int *type = atom->type;
+  const double *rho = DMP::state_rho(atom, state);
+  double **x = atom->x;
+  double **v = atom->v;
+
+  // worst atom on this rank: badness = |rho/rho0 - 1|, or a huge value when not finite
+  struct {
+    double value;
+    int rank;
+  } worst{-1.0, comm->me}, all{};
+  int iworst = -1;
+  double vmax2 = 0.0;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double v2 = v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2];
+    const double r0 = pair_rho0 ? pair_rho0[type[i]] : 0.0;
+    double bad = r0 > 0.0 ? fabs(rho[i] / r0 - 1.0) : 0.0;
+    if (!std::isfinite(rho[i]) || !std::isfinite(v2) || !std::isfinite(x[i][0]) ||
+        !std::isfinite(x[i][1]) || !std::isfinite(x[i][2]))
+      bad = 1e300;
+    else if (v2 > vmax2)
+      vmax2 = v2;
+    if (bad > worst.value) {
+      worst.value = bad;
+      iworst = i;
+    }
+  }
+  MPI_Allreduce(&worst, &all, 1, MPI_DOUBLE_INT, MPI_MAXLOC, world);
+  if (all.value > maxdev) {
+    // the rank holding the worst atom tells everyone about it
+    double info[5] = {0.0, 0.0, 0.0, 0.0, 0.0};
+    if (comm->me == all.rank && iworst >= 0) {
+      const int i = iworst;
+      info[0] = (double)atom->tag[i];
+      info[1] = rho[i];
+      info[2] = pair_rho0 ? pair_rho0[type[i]] : 0.0;
+      info[3] = sqrt(v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
+      info[4] = (double)type[i];
+    }
+    MPI_Bcast(info, 5, MPI_DOUBLE, all.rank, world);
+    const std::string why =
+        (all.value >= 1e300)
+            ? std::string("a position, velocity or density that is not finite")
+            : fmt::format("|rho/rho0 - 1| = {:.3g} above maxdev {:g}", all.value, maxdev);
+    error->all(FLERR,
+               "fix {} dmp/sph: at step {} atom {} (type {}) has density {:.6g} (rho0 {:.6g}) "
+               "and speed {:.6g}: {}. The integration is unstable (timestep {:.6g} too large "
+               "for the springs or the fluid, particles overlapping, or a force far above the "
+               "scene's); reduce the timestep, check the initial spacing, or raise 'maxdev' if "
+               "such a compression is physical",
+               id, update->ntimestep, (tagint)info[0], (int)info[4], info[1], info[2], info[3], why,
+               update->dt);
+  }
+  double vmax2_all = 0.0;
+  MPI_Allreduce(&vmax2, &vmax2_all, 1, MPI_DOUBLE, MPI_MAX, world);
+  check_timestep(sqrt(vmax2_all));
 }
 
 void FixDMPSPH::reset_dt()
@@ -252,7 +419,7 @@ void FixDMPSPH::final_integrate()
 void FixDMPSPH::write_restart(FILE *fp)
 {
   if (comm->me == 0) {
-    const double list[2] = {1.0, (double) vest_ready};
+    const double list[2] = {1.0, (double)vest_ready};
     const int size = sizeof(list);
     fwrite(&size, sizeof(int), 1, fp);
     fwrite(list, sizeof(double), 2, fp);
@@ -261,8 +428,8 @@ void FixDMPSPH::write_restart(FILE *fp)
 
 void FixDMPSPH::restart(char *buf)
 {
-  const auto *list = (const double *) buf;
-  vest_ready = (int) list[1];
+  const auto *list = (const double *)buf;
+  vest_ready = (int)list[1];
 }
 
 /* ----------------------------------------------------------------------
@@ -294,5 +461,5 @@ int FixDMPSPH::unpack_exchange(int nlocal, double *buf)
 
 double FixDMPSPH::memory_usage()
 {
-  return (double) atom->nmax * sizeof(double);
+  return (double)atom->nmax * sizeof(double);
 }

@@ -12,11 +12,11 @@ FixStyle(dmp/sph,FixDMPSPH);
 // clang-format on
 #else
 
-#ifndef DMP_FIX_DMP_SPH_H
-#define DMP_FIX_DMP_SPH_H
+#  ifndef DMP_FIX_DMP_SPH_H
+#    define DMP_FIX_DMP_SPH_H
 
-#include "dmp_sph_state.h"
-#include "fix.h"
+#    include "dmp_sph_state.h"
+#    include "fix.h"
 
 namespace LAMMPS_NS {
 
@@ -30,6 +30,7 @@ class FixDMPSPH : public Fix {
   void setup_pre_force(int) override;
   void initial_integrate(int) override;
   void final_integrate() override;
+  void end_of_step() override;
   void reset_dt() override;
   void write_restart(FILE *) override;
   void restart(char *) override;
@@ -42,16 +43,26 @@ class FixDMPSPH : public Fix {
   bool is_stationary() const { return stationary; }
 
  protected:
-  int stationary;     // 1: density only, x and v stay
-  int vest_mode;      // VEST_INIT or VEST_KEEP
-  int vest_ready;     // vest holds a valid estimate (set once, kept by restarts)
-  int density;        // DENSITY_PREDICT or DENSITY_HALFSTEP
-  double *drho_old;   // drho at the start of the step, from initial to final integrate
+  int stationary;   // 1: density only, x and v stay
+  int vest_mode;    // VEST_INIT or VEST_KEEP
+  int vest_ready;   // vest holds a valid estimate (set once, kept by restarts)
+  int density;      // DENSITY_PREDICT or DENSITY_HALFSTEP
+  int check_every;  // stability checks every N steps (0: none)
+  double maxdev;    // largest |rho/rho0 - 1| tolerated by the checks
+  int dtlimit;      // DTLIMIT_ERROR, _WARN or _NONE: what a dt above the acoustic limit gets
+  double *drho_old; // drho at the start of the step, from initial to final integrate
   double dtv, dtf;
   DMP::SPHStateIndex state;
+  double *pair_rho0;     // rest density per type of pair dmp/sph (nullptr: none)
+  double h_crit, c_crit; // h and c0 of the dmp/sph pair with the smallest h/c0
+  int dt_warned;
+
+  int keyword_choice(int narg, char **arg, int iarg, std::initializer_list<const char *> names);
+  void find_pair_limits();
+  void check_timestep(double vmax);
 };
 
-}    // namespace LAMMPS_NS
+} // namespace LAMMPS_NS
 
-#endif
+#  endif
 #endif

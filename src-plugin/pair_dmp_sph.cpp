@@ -53,7 +53,7 @@ template <int DIM, int MIRROR> struct Layout {
 };
 constexpr int MAX_STRIDE = Layout<3, 1>::STRIDE;
 
-}    // namespace
+} // namespace
 
 /* ---------------------------------------------------------------------- */
 
@@ -64,7 +64,7 @@ PairDMPSPH::PairDMPSPH(LAMMPS *lmp) : Pair(lmp)
   single_enable = 0;
   one_coeff = 0;
   comm_forward = MAX(DMP::RHO_VEST_SIZE, DMP::WallMirror::FORWARD_SIZE);
-  comm_reverse = MAX(1, DMP::WallMirror::REVERSE_SIZE);    // drho, or the mirror's sums
+  comm_reverse = MAX(1, DMP::WallMirror::REVERSE_SIZE); // drho, or the mirror's sums
   noslip = NOSLIP_PLAIN;
   mirror = new DMP::WallMirror(lmp);
   rho0 = c0 = tait_b = nullptr;
@@ -135,7 +135,8 @@ void PairDMPSPH::settings(int narg, char **arg)
   while (iarg < narg) {
     if (strcmp(arg[iarg], "noslip") == 0) {
       if (iarg + 2 > narg)
-        error->all(FLERR, "pair_style dmp/sph: keyword 'noslip' needs a value, 'plain' or 'mirror'");
+        error->all(FLERR,
+                   "pair_style dmp/sph: keyword 'noslip' needs a value, 'plain' or 'mirror'");
       if (strcmp(arg[iarg + 1], "plain") == 0)
         noslip = NOSLIP_PLAIN;
       else if (strcmp(arg[iarg + 1], "mirror") == 0)
@@ -327,13 +328,13 @@ void PairDMPSPH::prepare_step()
   if (atom->nmax > nmax_packed) {
     nmax_packed = atom->nmax;
     memory->destroy(packed);
-    memory->create(packed, (bigint) nmax_packed * MAX_STRIDE, "pair:packed");
+    memory->create(packed, (bigint)nmax_packed * MAX_STRIDE, "pair:packed");
   }
 
   const int use_mirror = (noslip == NOSLIP_MIRROR);
   const int stride = 2 * dim + 3 + (use_mirror ? dim : 0);
   for (int i = 0; i < nall; i++) {
-    double *p = packed + (bigint) i * stride;
+    double *p = packed + (bigint)i * stride;
     const int t = type[i];
     const double m = rmass ? rmass[i] : mass[t];
     for (int d = 0; d < dim; d++) {
@@ -343,11 +344,12 @@ void PairDMPSPH::prepare_step()
     if (has_eos[t]) {
       const double r = rho[i];
       if (!(r > 0.0) || !std::isfinite(r))
-        error->one(FLERR,
-                   "pair_style dmp/sph: atom {} (type {}) has density {}; set the initial density "
-                   "(dmp_sph_state section of the data file or 'set ... d_rho'), or reduce the time "
-                   "step if it was valid before",
-                   atom->tag[i], t, r);
+        error->one(
+            FLERR,
+            "pair_style dmp/sph: atom {} (type {}) has density {}; set the initial density "
+            "(dmp_sph_state section of the data file or 'set ... d_rho'), or reduce the time "
+            "step if it was valid before",
+            atom->tag[i], t, r);
       p[2 * dim] = DMP::tait_pressure(r, rho0[t], tait_b[t]) / (r * r);
       p[2 * dim + 1] = m / r;
     } else {
@@ -366,6 +368,7 @@ void PairDMPSPH::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
   prepare_step();
+  if (update->setupflag) check_overlaps();
 
   const int newton = force->newton_pair;
   // tally per pair whenever LAMMPS asks for energy/virial: fdotr covers the
@@ -396,6 +399,38 @@ void PairDMPSPH::compute(int eflag, int vflag)
   if (vflag_fdotr) virial_fdotr_compute();
 }
 
+/* ----------------------------------------------------------------------
+   at the setup of a run: two SPH particles closer than OVERLAP h are the
+   same particle twice (a duplicated lattice or data line). Their kernel
+   gradient vanishes, so nothing would push them apart and the run would
+   carry twice the mass at one point without a sign; stop instead.
+------------------------------------------------------------------------- */
+
+static constexpr double OVERLAP = 1e-3;
+
+void PairDMPSPH::check_overlaps()
+{
+  double **x = atom->x;
+  const int *type = atom->type;
+  const int dim = domain->dimension;
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    const int *jlist = list->firstneigh[i];
+    for (int jj = 0; jj < list->numneigh[i]; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      double rsq = 0.0;
+      for (int d = 0; d < dim; d++) rsq += (x[i][d] - x[j][d]) * (x[i][d] - x[j][d]);
+      const double hmin = OVERLAP * cut[type[i]][type[j]];
+      if (rsq < hmin * hmin)
+        error->one(FLERR,
+                   "pair_style dmp/sph: atoms {} and {} start {:.3g} apart, below {} h = {:.3g}: "
+                   "the same particle twice (a duplicated lattice or data line); remove the "
+                   "copies (e.g. 'delete_atoms overlap {:.3g} all all') or fix the data file",
+                   atom->tag[i], atom->tag[j], sqrt(rsq), OVERLAP, hmin, 10.0 * hmin);
+    }
+  }
+}
+
 /* ---------------------------------------------------------------------- */
 
 template <int DIM, int NEWTON, int UNIFORM, int MIRROR> void PairDMPSPH::eval(const bool evflag_)
@@ -416,7 +451,7 @@ template <int DIM, int NEWTON, int UNIFORM, int MIRROR> void PairDMPSPH::eval(co
 
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
-    const double *pi = packed + (bigint) i * L::STRIDE;
+    const double *pi = packed + (bigint)i * L::STRIDE;
     const int itype = type[i];
     const double *cutsq_i = cutsq[itype];
     const double *cut_i = cut[itype];
@@ -439,7 +474,7 @@ template <int DIM, int NEWTON, int UNIFORM, int MIRROR> void PairDMPSPH::eval(co
     const int jnum = numneigh[i];
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
-      const double *pj = packed + (bigint) j * L::STRIDE;
+      const double *pj = packed + (bigint)j * L::STRIDE;
 
       double del[DIM], rsq = 0.0;
       for (int d = 0; d < DIM; d++) {
@@ -570,8 +605,7 @@ void PairDMPSPH::read_restart_settings(FILE *fp)
 void PairDMPSPH::write_data(FILE *fp)
 {
   for (int i = 1; i <= atom->ntypes; i++)
-    fprintf(fp, "%d %.17g %.17g %.17g %.17g\n", i, rho0_ij[i][i], c0_ij[i][i], mu[i][i],
-            cut[i][i]);
+    fprintf(fp, "%d %.17g %.17g %.17g %.17g\n", i, rho0_ij[i][i], c0_ij[i][i], mu[i][i], cut[i][i]);
 }
 
 void PairDMPSPH::write_data_all(FILE *fp)
@@ -582,8 +616,31 @@ void PairDMPSPH::write_data_all(FILE *fp)
               cut[i][j]);
 }
 
+/* ----------------------------------------------------------------------
+   per-type rest density and sound speed (set by init_one from the I I
+   lines, 0 for types without an equation of state) and the per-pair
+   support radius: what fix dmp/sph needs for its stability checks
+------------------------------------------------------------------------- */
+
+void *PairDMPSPH::extract(const char *str, int &dim)
+{
+  if (strcmp(str, "rho0") == 0) {
+    dim = 1;
+    return (void *)rho0;
+  }
+  if (strcmp(str, "c0") == 0) {
+    dim = 1;
+    return (void *)c0;
+  }
+  if (strcmp(str, "cut") == 0) {
+    dim = 2;
+    return (void *)cut;
+  }
+  return nullptr;
+}
+
 double PairDMPSPH::memory_usage()
 {
-  return Pair::memory_usage() + (double) nmax_packed * MAX_STRIDE * sizeof(double) +
-      mirror->memory_usage();
+  return Pair::memory_usage() + (double)nmax_packed * MAX_STRIDE * sizeof(double) +
+         mirror->memory_usage();
 }

@@ -13,17 +13,17 @@ PairStyle(dmp/sph,PairDMPSPH);
 // clang-format on
 #else
 
-#ifndef DMP_PAIR_DMP_SPH_H
-#define DMP_PAIR_DMP_SPH_H
+#  ifndef DMP_PAIR_DMP_SPH_H
+#    define DMP_PAIR_DMP_SPH_H
 
-#include "dmp_sph_state.h"
-#include "pair.h"
+#    include "dmp_sph_state.h"
+#    include "pair.h"
 
 namespace LAMMPS_NS {
 namespace DMP {
-  class WallMirror;
+class WallMirror;
 }
-}    // namespace LAMMPS_NS
+} // namespace LAMMPS_NS
 
 namespace LAMMPS_NS {
 
@@ -52,6 +52,7 @@ class PairDMPSPH : public Pair {
   void unpack_reverse_comm(int, int *, double *) override;
 
   double memory_usage() override;
+  void *extract(const char *, int &) override;
 
  protected:
   // per type: equation of state, taken from the pair_coeff I I line
@@ -59,30 +60,31 @@ class PairDMPSPH : public Pair {
   int *has_eos;
   // per type pair: the coefficients as given, and what the loop uses
   double **rho0_ij, **c0_ij, **mu, **cut;
-  double **gradfac;    // (1/r) dW/dr = gradfac (h - r)^2
-  int uniform;         // 1 if every set pair shares h and mu: no per-pair lookups
-  double uni_h, uni_mu, uni_gf;    // their common values when uniform
+  double **gradfac;             // (1/r) dW/dr = gradfac (h - r)^2
+  int uniform;                  // 1 if every set pair shares h and mu: no per-pair lookups
+  double uni_h, uni_mu, uni_gf; // their common values when uniform
 
   enum { NOSLIP_PLAIN, NOSLIP_MIRROR };
-  int noslip;    // how wall particles enter the viscous term
+  int noslip; // how wall particles enter the viscous term
 
   DMP::SPHStateIndex state;
-  int vest_groupbit;    // atoms integrated by a non-stationary fix dmp/sph
-  int no_sph_fix;       // no fix dmp/sph at all: warn when a run starts
+  int vest_groupbit; // atoms integrated by a non-stationary fix dmp/sph
+  int no_sph_fix;    // no fix dmp/sph at all: warn when a run starts
 
   // per-atom packed copy of what the pair loop reads (owned + ghost),
   // refreshed once per step so the inner loop touches one cache line per j
   double *packed;
   int nmax_packed;
 
-  DMP::WallMirror *mirror;    // noslip mirror: wall velocities of the viscous term
+  DMP::WallMirror *mirror; // noslip mirror: wall velocities of the viscous term
 
   void allocate();
   void prepare_step();
   template <int DIM, int NEWTON, int UNIFORM, int MIRROR> void eval(bool);
+  void check_overlaps();
 };
 
-}    // namespace LAMMPS_NS
+} // namespace LAMMPS_NS
 
-#endif
+#  endif
 #endif

@@ -11,7 +11,8 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 if ROOT not in sys.path:
     sys.path.insert(0, ROOT)
 
-PLUGIN = os.path.join(ROOT, "build", "dmpvalveplugin.so")
+# DMPVALVE_PLUGIN=path runs the suite against another build of the plugin
+PLUGIN = os.environ.get("DMPVALVE_PLUGIN", os.path.join(ROOT, "build", "dmpvalveplugin.so"))
 CACHE = os.environ.get("DMPVALVE_CACHE", os.path.expanduser("~/.cache/dmpvalve"))
 PEER_LMP = os.path.join(CACHE, "lammps-peer", "lmp")
 
@@ -28,6 +29,8 @@ def mpi_env():
 def run_lmp(deck, variables=None, nprocs=1, lmp="lmp", cwd=ROOT, check=True, timeout=900):
     """Runs `lmp -in deck -var k v ...` (under mpirun when nprocs > 1); returns the result."""
     cmd = [lmp, "-in", deck, "-log", "none", "-var", "dmp_root", ROOT]
+    if "DMPVALVE_PLUGIN" in os.environ:
+        cmd += ["-var", "dmp_plugin", PLUGIN]
     for k, v in (variables or {}).items():
         cmd += ["-var", k, str(v)]
     if nprocs > 1:

@@ -106,7 +106,7 @@ def test_scaling_with_dx(scenes, preset):
     assert d["h"] == pytest.approx(2.5 * dx, rel=1e-12)
     assert d["rstar"] == pytest.approx(dx, rel=1e-12)
     assert d["Krep"] == pytest.approx(1e-4 * (dx / 1e-4) ** 2, rel=1e-12)
-    assert d["F_contract"] == pytest.approx(0.008 * dx / 1e-4, rel=1e-12)
+    assert d["F_contract"] == pytest.approx(0.2 * 0.008 * dx / 1e-4, rel=1e-12)
     assert (d["Kb_flex"], d["Kb_leaf"], d["gamma_flex"], d["gamma_leaf"]) == (1e5, 5e6, 1.0, 0.1)
     if preset == "paper":   # Table 1 values at the paper's dx
         assert d["mass"] == pytest.approx(1.056e-5) and d["h"] == pytest.approx(2.5e-4)
@@ -121,6 +121,36 @@ def test_params_in_matches_json(tmp_path):
     assert pin["Krep"][0] == "index" and pin["dx"][0] == "equal"
     tips = {int(pin[k][1]) for k in ("tip_v1_up", "tip_v1_lo", "tip_v2_up", "tip_v2_lo")}
     assert tips == {lf["tip_id"] for lf in meta["leaflets"].values()}
+
+
+@pytest.mark.parametrize("preset", ["tiny", "small"])
+def test_sticky_particles_start_apart(scenes, preset):
+    """Every sticky particle starts on its own: no two closer than 2 dx (across the periodic
+    x boundary too), so the agglomerate analysis starts at mean size 1, as the paper's Fig. 4."""
+    from analysis import agglomerates
+    sc = scenes[preset]
+    st = sc.type == valve.T_STICKY
+    dx, lx = sc.lay["dx"], sc.lay["Lx"]
+    pos = np.column_stack([sc.x[st], sc.y[st]])
+    lo, hi = (0.0, -1.0), (lx, 1.0)
+    n, _ = agglomerates.label_agglomerates(pos, lo, hi, (True, False), 1.99 * dx)
+    assert n == len(pos) and sc.sticky_draw == "separated"
+    # a plain random draw at the same fraction would put ~40% of them in pairs or larger
+    rng = np.random.default_rng(0)
+    fl = np.flatnonzero((sc.type == valve.T_STICKY) | (sc.type == valve.T_FLUID))
+    rnd = rng.choice(fl, size=len(pos), replace=False)
+    n_rnd, _ = agglomerates.label_agglomerates(np.column_stack([sc.x[rnd], sc.y[rnd]]), lo, hi,
+                                               (True, False), 1.99 * dx)
+    assert n_rnd < 0.9 * len(pos)
+
+
+def test_sticky_draw_falls_back_to_random_beyond_the_sublattice():
+    p = valve.default_params("tiny")
+    p["sticky_fraction"] = 0.5
+    sc = valve.build(p, quiet=True)
+    assert sc.sticky_draw == "random"
+    c = sc.counts()
+    assert abs(c["sticky"] - 0.5 * (c["fluid"] + c["sticky"])) <= 0.5
 
 
 # --- determinism -------------------------------------------------------------------------

@@ -6,6 +6,7 @@ import sys
 import numpy as np
 import pytest
 
+from analysis import valve_plots
 from analysis.validate import read_dump_frames
 from analysis.valve_plots import flow_figures, read_series
 from conftest import ROOT, run_lmp
@@ -24,9 +25,11 @@ def tiny_geometry(tmp_path_factory):
 def test_one_compressed_cycle(plugin_built, tiny_geometry, tmp_path):
     """One contraction cycle (period shortened to 0.6 s so the test stays short): valve 2
     opens while section 1 contracts and valve 1 while section 2 does; the net flow runs
-    one way; no fluid particle leaves the lumen; the run stays stable."""
+    one way; no fluid particle leaves the lumen; the run stays stable. The force is Table 1's
+    0.008 N per 1e-4 m of wall (0.064 N per tiny-preset particle), 5 times the calibrated
+    default, so the compressed cycle moves the leaflets well beyond the noise."""
     res = run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.6, period=0.6,
-                             out=tmp_path, nframes=6))
+                             out=tmp_path, nframes=6, F=0.064))
     assert "VALVE preset=tiny" in res.stdout
     s = read_series(str(tmp_path))
     figs = flow_figures(s, 0.6)
@@ -48,6 +51,18 @@ def test_one_compressed_cycle(plugin_built, tiny_geometry, tmp_path):
     assert len(frames) >= 6
     d = frames[-1][2]
     assert np.all(np.isfinite(d["vx"])) and len(d["id"]) == len(frames[0][2]["id"])
+    # the results folder of make run: figures, the cycle summary and the agglomerate series
+    # (the run record valve_run.txt gives the period, dt and the scene's valve.json)
+    valve_plots.main([str(tmp_path)])
+    for name in ("valve_series.png", "valve_velocity.png", "valve_agglomerates.png"):
+        assert os.path.getsize(tmp_path / name) > 1000, name
+    agg = np.genfromtxt(tmp_path / "valve_agglomerates.csv", delimiter=",", names=True)
+    assert len(agg) == len(frames) and agg["mean_size"][0] == 1.0
+    assert np.all(agg["n_sticky"] == np.sum(frames[0][2]["type"] == 2))
+    dt = float(dict(ln.split() for ln in open(tmp_path / "valve_run.txt"))["dt"])
+    assert agg["time"][-1] == pytest.approx(frames[-1][0] * dt, rel=1e-9)
+    summary = dict(ln.strip().split(",") for ln in open(tmp_path / "valve_summary.csv"))
+    assert float(summary["net_flow_per_cycle"]) == pytest.approx(figs["net_flow_per_cycle"])
 
 
 def test_same_run_on_1_and_2_ranks(plugin_built, tiny_geometry, tmp_path):

@@ -624,7 +624,23 @@ TEST_F(PairDeathTest, FixUnknownKeyword)
   with_pair();
   EXPECT_LAMMPS_ERROR({"fix sph all dmp/sph bogus"},
                       "ERROR: fix sph dmp/sph: unknown keyword 'bogus'; the keywords are "
-                      "'stationary', 'vest init\\|keep' and 'density predict\\|halfstep'");
+                      "'stationary', 'vest init\\|keep', 'density predict\\|halfstep', "
+                      "'check N', 'maxdev X' and 'dtlimit error\\|warn\\|none'");
+}
+
+TEST_F(PairDeathTest, FixCheckKeywords)
+{
+  base();
+  with_pair();
+  EXPECT_LAMMPS_ERROR({"fix sph all dmp/sph check -1"},
+                      "ERROR: fix sph dmp/sph: check interval -1 must be >= 0");
+  EXPECT_LAMMPS_ERROR({"fix sph all dmp/sph maxdev 0"},
+                      "ERROR: fix sph dmp/sph: maxdev 0 must be > 0");
+  EXPECT_LAMMPS_ERROR({"fix sph all dmp/sph dtlimit maybe"},
+                      "ERROR: fix sph dmp/sph: dtlimit value 'maybe' is not 'error', 'warn' or "
+                      "'none'");
+  EXPECT_LAMMPS_ERROR({"fix sph all dmp/sph check"},
+                      "ERROR: fix sph dmp/sph: keyword 'check' needs a step interval");
 }
 
 TEST_F(PairDeathTest, FixVestBadValue)

@@ -1,0 +1,378 @@
+"""The eps sweep: inputs/valve.in once per stickiness eps, resumable, in parallel or under MPI.
+
+  /usr/bin/python3 -m analysis.sweep --out results/sweep [--preset tiny] [--eps 1e-8 1e-7 ...]
+                                     [--time 6] [--jobs 2] [--np 1] [--var NAME=VALUE ...]
+
+Each eps runs in its own folder ``OUT/eps_<eps>/`` (the paper-equivalent eps, below), from a
+copy of inputs/valve.in made there when the run starts (LAMMPS reads its input lazily, so
+editing the deck during a sweep cannot reach a running job), with the deck's usual outputs (valve.dump, valve_sph.dump, valve_thermo.txt, log.lammps), then its
+agglomerate series (``valve_agglomerates.csv``, analysis.agglomerates with the scene's
+valve.json). A run that finished is recorded in its ``done.json`` (parameters, wall time,
+steps) and skipped when the sweep is started again with the same parameters, so a sweep that
+was stopped continues where it was; a finished run with other parameters is never
+overwritten (the driver stops and names the folder). A run whose lmp fails leaves
+``failed.json`` with the exit code and the log's tail, the other runs go on, and the driver
+exits 1 at the end. ``OUT/sweep.json`` lists the runs for ``analysis.sweep_report``, which
+the driver calls last (``--no-report`` skips it).
+
+**eps at another resolution** (``--eps-scale``, default ``mass``). The paper's eps (J per m)
+belongs to its dx = 1e-4 m. The deck's particle mass rho0 dx^2 and fluid-solid Krep already
+scale with (dx / 1e-4)^2 (geometry/valve.py), so the kinetic energy that breaks a pair and
+the well depth eps keep their ratio when eps scales the same way: the run gets eps_run =
+eps (dx / 1e-4)^2 and the folders, tables and figures keep the paper-equivalent eps.
+``--eps-scale none`` passes eps as it is.
+
+**Progress** every ``--progress`` seconds: runs done, each running run's simulated time (the
+last row of its valve_thermo.txt) and an estimated time left from the rates measured so far.
+"""
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+if ROOT not in sys.path:
+    sys.path.insert(0, ROOT)
+
+from analysis import agglomerates  # noqa: E402
+
+DEFAULT_EPS = (1e-16, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 2e-5)
+DX_REF = 1e-4  # the paper's particle spacing, to which its eps values belong
+
+
+class SweepError(RuntimeError):
+    """A sweep that cannot go on; the message names the cause and the fix."""
+
+
+def eps_label(eps):
+    return f"eps_{eps:.3g}".replace("+", "")
+
+
+def parse_var(text):
+    if "=" not in text:
+        raise argparse.ArgumentTypeError(f"--var takes NAME=VALUE, got {text!r}")
+    k, v = text.split("=", 1)
+    if not k or not v:
+        raise argparse.ArgumentTypeError(f"--var takes NAME=VALUE, got {text!r}")
+    return k, v
+
+
+def positive(text):
+    v = float(text)
+    if not v > 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
+    return v
+
+
+def env_for_mpi():
+    env = dict(os.environ)
+    env.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
+    env.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+    env.setdefault("OMP_NUM_THREADS", "1")
+    return env
+
+
+def ensure_geometry(preset, seed, geom, quiet=False):
+    """Generates the scene once before any run starts (parallel runs would race for it)."""
+    if os.path.isfile(os.path.join(geom, "valve.data")):
+        return
+    cmd = [sys.executable, "-m", "geometry.valve", "--preset", preset, "--seed", str(seed),
+           "--out", geom]
+    if not quiet:
+        print(f"[sweep] generating the {preset} scene (seed {seed}) in {geom}", flush=True)
+    res = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+    if res.returncode != 0:
+        raise SweepError(f"geometry.valve failed for preset {preset}:\n{res.stderr[-2000:]}")
+
+
+def run_parameters(args, geom_meta):
+    """What decides a run's result: compared with done.json to skip or refuse a folder."""
+    return {"preset": args.preset, "seed": args.seed, "time": args.time,
+            "period": args.period, "nframes": args.nframes, "eps_scale": args.eps_scale,
+            "dx": geom_meta["derived"]["dx"], "np": args.np, "vars": dict(args.var)}
+
+
+def eps_for_run(eps, scale, dx):
+    return eps * (dx / DX_REF) ** 2 if scale == "mass" else eps
+
+
+class Run:
+    """One eps of the sweep: its folder, command and state."""
+
+    def __init__(self, eps, args, geom, params):
+        self.eps = eps
+        self.eps_run = eps_for_run(eps, args.eps_scale, params["dx"])
+        self.folder = os.path.join(args.out, eps_label(eps))
+        self.params = dict(params, eps=eps, eps_run=self.eps_run)
+        self.time = args.time
+        self.proc = None
+        self.t_start = None
+        self.wall = None
+        self.log = os.path.join(self.folder, "log.lammps")
+        # the deck is copied into the run folder when the run starts: LAMMPS reads its input
+        # lazily, so an edit of inputs/valve.in during a long sweep would otherwise reach the
+        # runs mid-way; the copy also records the deck each result came from
+        self.deck = os.path.join(self.folder, "valve.in")
+        cmd = [args.lmp, "-in", self.deck, "-log", self.log,
+               "-screen", "none", "-var", "dmp_root", ROOT, "-var", "geom", geom,
+               "-var", "preset", args.preset, "-var", "seed", str(args.seed),
+               "-var", "eps", repr(self.eps_run), "-var", "time", repr(args.time),
+               "-var", "period", repr(args.period), "-var", "nframes", str(args.nframes),
+               "-var", "out", self.folder]
+        for k, v in args.var:
+            cmd += ["-var", k, v]
+        if args.np > 1:
+            cmd = args.mpirun.split() + ["-np", str(args.np)] + cmd
+        self.cmd = cmd
+
+    # --- state on disk -------------------------------------------------------------
+    def done_file(self):
+        return os.path.join(self.folder, "done.json")
+
+    def finished(self):
+        """True when done.json holds the same parameters; SweepError when it holds others."""
+        path = self.done_file()
+        if not os.path.isfile(path):
+            return False
+        with open(path) as fh:
+            done = json.load(fh)
+        if done.get("params") != self.params:
+            raise SweepError(
+                f"{self.folder} holds a finished run with other parameters "
+                f"({done.get('params')} instead of {self.params}); give another --out or "
+                f"move that folder away: the sweep does not overwrite finished runs")
+        self.wall = done.get("wall_s")
+        return True
+
+    def simulated(self):
+        """Simulated time reached: the last row of valve_thermo.txt (0 before the first)."""
+        path = os.path.join(self.folder, "valve_thermo.txt")
+        try:
+            with open(path, "rb") as fh:
+                fh.seek(0, os.SEEK_END)
+                fh.seek(max(0, fh.tell() - 400))
+                lines = fh.read().decode(errors="replace").splitlines()
+            rows = [ln for ln in lines if ln.strip() and not ln.startswith("#")]
+            return float(rows[-1].split()[0]) if rows else 0.0
+        except (OSError, ValueError, IndexError):
+            return 0.0
+
+    # --- running ---------------------------------------------------------------------
+    def start(self):
+        os.makedirs(self.folder, exist_ok=True)
+        for stale in ("failed.json", "valve_thermo.txt"):
+            if os.path.exists(os.path.join(self.folder, stale)):
+                os.remove(os.path.join(self.folder, stale))
+        shutil.copyfile(os.path.join(ROOT, "inputs", "valve.in"), self.deck)
+        with open(os.path.join(self.folder, "command.txt"), "w") as fh:
+            fh.write(" ".join(self.cmd) + "\n")
+        self.t_start = time.time()
+        self.proc = subprocess.Popen(self.cmd, cwd=ROOT, env=env_for_mpi(),
+                                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                     text=True)
+
+    def poll(self):
+        """None while running; else True (finished and analysed) or False (failed)."""
+        rc = self.proc.poll()
+        if rc is None:
+            return None
+        self.wall = time.time() - self.t_start
+        err = self.proc.stderr.read() if self.proc.stderr else ""
+        summary = self.summary_line()
+        if rc != 0 or summary is None:
+            tail = ""
+            if os.path.isfile(self.log):
+                with open(self.log, errors="replace") as fh:
+                    tail = "".join(fh.readlines()[-25:])
+            with open(os.path.join(self.folder, "failed.json"), "w") as fh:
+                json.dump({"rc": rc, "command": self.cmd, "stderr": err[-4000:],
+                           "log_tail": tail}, fh, indent=1)
+            return False
+        self.analyse(summary)
+        with open(self.done_file(), "w") as fh:
+            json.dump({"params": self.params, "wall_s": self.wall, "summary": summary,
+                       "command": self.cmd}, fh, indent=1)
+        return True
+
+    def summary_line(self):
+        """The deck's last line 'VALVE key=value ...' as a dict, None when missing."""
+        if not os.path.isfile(self.log):
+            return None
+        with open(self.log, errors="replace") as fh:
+            lines = [ln for ln in fh if ln.startswith("VALVE ")]
+        if not lines:
+            return None
+        out = {}
+        for item in lines[-1].split()[1:]:
+            k, _, v = item.partition("=")
+            try:
+                out[k] = float(v)
+            except ValueError:
+                out[k] = v
+        return out
+
+    def analyse(self, summary):
+        """Agglomerate series of the run's dump, with the scene's near-leaflet regions."""
+        meta = agglomerates.read_valve_json(self.params_json)
+        rows, dists, _, _ = agglomerates.analyse(
+            os.path.join(self.folder, "valve.dump"),
+            agglomerates.default_cutoff(agglomerates.rstar_from_json(meta)),
+            polygons=agglomerates.polygons_from_json(meta), dt=float(summary["dt"]))
+        agglomerates.write_series(rows, os.path.join(self.folder, "valve_agglomerates.csv"))
+        agglomerates.write_all_distributions(
+            rows, dists, os.path.join(self.folder, "valve_sizes_all.csv"))
+
+
+def hms(seconds):
+    seconds = int(max(0, seconds))
+    return f"{seconds // 3600}:{seconds % 3600 // 60:02d}:{seconds % 60:02d}"
+
+
+def progress_line(runs, pending, running, t0):
+    """'[sweep] 3/8 done | eps=1e-08 62% ... | elapsed | left ~' with a rate-based estimate."""
+    done = [r for r in runs if r.wall is not None and r not in running]
+    parts = []
+    rates = [r.wall / r.time for r in done if r.wall]
+    for r in running:
+        sim = r.simulated()
+        el = time.time() - r.t_start
+        if sim > 0:
+            rates.append(el / sim)
+        parts.append(f"eps={r.eps:.0e} {100 * sim / r.time:3.0f}%")
+    rate = sum(rates) / len(rates) if rates else None
+    left = "?"
+    if rate:
+        work = sum(max(0.0, r.time - r.simulated()) for r in running) + \
+            sum(r.time for r in pending)
+        slots = max(1, len(running))
+        left = "~" + hms(rate * work / slots)
+    return (f"[sweep] {len(done)}/{len(runs)} done | " + " ".join(parts) +
+            f" | elapsed {hms(time.time() - t0)} | left {left}")
+
+
+def run_sweep(args):
+    geom = args.geom or os.path.join(ROOT, "build", "valve", f"{args.preset}-s{args.seed}")
+    ensure_geometry(args.preset, args.seed, geom, args.quiet)
+    meta = agglomerates.read_valve_json(os.path.join(geom, "valve.json"))
+    params = run_parameters(args, meta)
+    os.makedirs(args.out, exist_ok=True)
+    runs = [Run(e, args, geom, params) for e in args.eps]
+    for r in runs:
+        r.params_json = os.path.join(geom, "valve.json")
+    pending = [r for r in runs if not r.finished()]
+    skipped = len(runs) - len(pending)
+    write_index(args, runs, geom)
+    if not args.quiet:
+        print(f"[sweep] {len(runs)} runs in {args.out}: {skipped} finished before, "
+              f"{len(pending)} to run, {args.jobs} at a time, {args.np} rank(s) each", flush=True)
+    if args.dry_run:
+        for r in pending:
+            print(" ".join(r.cmd))
+        return 0
+    t0 = time.time()
+    running, failed = [], []
+    last = 0.0
+    while pending or running:
+        while pending and len(running) < args.jobs:
+            r = pending.pop(0)
+            r.start()
+            running.append(r)
+        time.sleep(0.5)
+        for r in list(running):
+            state = r.poll()
+            if state is None:
+                continue
+            running.remove(r)
+            if state:
+                if not args.quiet:
+                    print(f"[sweep] eps={r.eps:.3g} finished in {hms(r.wall)} "
+                          f"({r.wall / r.time:.1f} s per simulated second)", flush=True)
+            else:
+                failed.append(r)
+                print(f"[sweep] eps={r.eps:.3g} FAILED: see {r.folder}/failed.json",
+                      file=sys.stderr, flush=True)
+        if not args.quiet and time.time() - last > args.progress and (running or pending):
+            print(progress_line(runs, pending, running, t0), flush=True)
+            last = time.time()
+    write_index(args, runs, geom, wall_total=time.time() - t0)
+    if failed:
+        print(f"[sweep] {len(failed)} run(s) failed: " +
+              ", ".join(r.folder for r in failed), file=sys.stderr)
+        return 1
+    if not args.no_report:
+        from analysis import sweep_report
+        sweep_report.main([args.out] + (["--quiet"] if args.quiet else []))
+    return 0
+
+
+def write_index(args, runs, geom, wall_total=None):
+    """OUT/sweep.json: what analysis.sweep_report reads."""
+    path = os.path.join(args.out, "sweep.json")
+    old = {}
+    if os.path.isfile(path):
+        with open(path) as fh:
+            old = json.load(fh)
+    index = {"preset": args.preset, "seed": args.seed, "time": args.time,
+             "period": args.period, "eps_scale": args.eps_scale, "np": args.np,
+             "jobs": args.jobs, "geom": geom, "vars": dict(args.var),
+             "runs": [{"eps": r.eps, "eps_run": r.eps_run,
+                       "folder": os.path.relpath(r.folder, args.out)} for r in runs],
+             "wall_total_s": old.get("wall_total_s", 0.0) + (wall_total or 0.0)}
+    with open(path, "w") as fh:
+        json.dump(index, fh, indent=1)
+
+
+def parse_args(argv):
+    ap = argparse.ArgumentParser(prog="python3 -m analysis.sweep",
+                                 description="The eps sweep of inputs/valve.in (resumable).")
+    ap.add_argument("--out", required=True, help="sweep folder (one subfolder per eps)")
+    ap.add_argument("--preset", default="tiny", choices=("tiny", "small", "paper"))
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--geom", help="scene folder (default build/valve/PRESET-sSEED)")
+    ap.add_argument("--eps", type=positive, nargs="+", default=list(DEFAULT_EPS),
+                    help="paper-equivalent eps values, J per m (default: %(default)s)")
+    ap.add_argument("--eps-scale", choices=("mass", "none"), default="mass",
+                    help="eps_run = eps (dx/1e-4)^2 (mass, default) or eps (none)")
+    ap.add_argument("--time", type=positive, default=6.0, help="simulated time per run (s)")
+    ap.add_argument("--period", type=positive, default=3.0, help="contraction cycle (s)")
+    ap.add_argument("--nframes", type=int, default=30, help="dump frames per run")
+    ap.add_argument("--jobs", type=int, default=max(1, os.cpu_count() or 1),
+                    help="runs at once (default: the number of cores)")
+    ap.add_argument("--np", type=int, default=1, help="MPI ranks per run")
+    ap.add_argument("--var", type=parse_var, action="append", default=[],
+                    metavar="NAME=VALUE", help="another -var of inputs/valve.in (repeatable)")
+    ap.add_argument("--lmp", default=shutil.which("lmp") or "lmp")
+    ap.add_argument("--mpirun", default="mpirun --oversubscribe")
+    ap.add_argument("--progress", type=float, default=30.0, help="seconds between progress lines")
+    ap.add_argument("--dry-run", action="store_true", help="print the commands, run nothing")
+    ap.add_argument("--no-report", action="store_true", help="skip analysis.sweep_report")
+    ap.add_argument("--quiet", action="store_true")
+    a = ap.parse_args(argv)
+    if a.jobs < 1 or a.np < 1 or a.nframes < 2:
+        ap.error(f"--jobs and --np must be >= 1 and --nframes >= 2 (got jobs={a.jobs}, "
+                 f"np={a.np}, nframes={a.nframes})")
+    if len(set(a.eps)) != len(a.eps):
+        ap.error(f"--eps lists a value twice: {a.eps}")
+    reserved = {"eps", "time", "period", "nframes", "out", "geom", "preset", "seed", "dmp_root"}
+    clash = reserved & {k for k, _ in a.var}
+    if clash:
+        ap.error(f"--var {sorted(clash)[0]}=...: set it with its own option (--{sorted(clash)[0]})")
+    a.out = os.path.abspath(a.out)
+    a.geom = os.path.abspath(a.geom) if a.geom else None
+    return a
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    try:
+        return run_sweep(args)
+    except SweepError as e:
+        print(f"analysis.sweep: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

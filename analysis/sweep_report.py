@@ -1,0 +1,381 @@
+"""Figures 3 to 6 of Baksamawi et al. (2021) and a report from an eps sweep (analysis.sweep).
+
+  /usr/bin/python3 -m analysis.sweep_report OUT [--t-report T] [--tol 0.05]
+
+reads OUT/sweep.json and each run's valve_agglomerates.csv, valve_thermo.txt and valve.dump,
+and writes in OUT, each figure as PNG plus the CSV of what it shows:
+
+* ``fig3_velocity``: fluid speed while section 1 and while section 2 contract (the run of
+  ``--fig-eps``, default the largest eps), last cycle;
+* ``fig4_mean_size_time``: mean agglomerate size (singles count 1) against time, per eps;
+* ``fig5_mean_size_log_eps``: mean size at ``--t-report`` against log10 eps, the onset
+  bracket and the linear fit over the paper's Figure 5 range;
+* ``fig6_agglomerates``: the last frame of the ``--fig-eps`` run, sticky particles coloured by
+  the size of their agglomerate, around each valve, near-leaflet regions outlined;
+* ``report.md``: the sweep's table and, for each claim of the paper, whether it is reproduced.
+
+**Definitions** (the report repeats them). The reference is the run of the smallest eps
+(1e-16: no attraction): its mean size above 1 counts sticky particles that merely sit closer
+than the cutoff. A run *agglomerates* when its mean size at t_report exceeds the reference's
+by more than ``--tol`` (relative). The onset is bracketed by the largest eps that does not
+and the smallest that does. The fit is mean size = a + b log10 eps over the paper's Figure 5
+range, 1e-8 to 1e-6 J (from the bracket's lower end when that lies inside it); a second fit
+over every agglomerating run is reported too. *Plateau*: the growth of the mean
+size over the last third of the run, against that over the first third (< 0.5: levelling
+off). *Near the leaflets*: mean size near / elsewhere, over the frames of the last third.
+t_report defaults to the paper's 12.5 s of 15 s scaled to the run: 12.5/15 of its time.
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from scipy import stats  # noqa: E402
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+if ROOT not in sys.path:
+    sys.path.insert(0, ROOT)
+
+from analysis import agglomerates, valve_plots  # noqa: E402
+from analysis.validate import read_dump_frames  # noqa: E402
+
+PAPER = {"t_report": 12.5, "t_total": 15.0, "onset": 1e-8, "fit_max": 1e-6}
+
+
+def read_csv(path):
+    with open(path) as fh:
+        rows = list(csv.DictReader(fh))
+    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]} if rows else {}
+
+
+def load(out):
+    with open(os.path.join(out, "sweep.json")) as fh:
+        index = json.load(fh)
+    runs = []
+    for r in sorted(index["runs"], key=lambda r: r["eps"]):
+        folder = os.path.join(out, r["folder"])
+        done = os.path.join(folder, "done.json")
+        if not os.path.isfile(done):
+            continue
+        with open(done) as fh:
+            d = json.load(fh)
+        runs.append(dict(r, folder=folder, wall_s=d["wall_s"], summary=d["summary"],
+                         agg=read_csv(os.path.join(folder, "valve_agglomerates.csv")),
+                         series=valve_plots.read_series(folder)))
+    if not runs:
+        raise SystemExit(f"analysis.sweep_report: no finished run in {out} (no done.json); "
+                         f"run python3 -m analysis.sweep --out {out} first")
+    return index, runs
+
+
+def value_at(agg, key, t):
+    """The column at time t, linear between the two frames around it (the end frames
+    outside the run)."""
+    return float(np.interp(t, agg["time"], agg[key]))
+
+
+def late(agg, key, frac=1 / 3):
+    """Mean of a column over the frames of the last `frac` of the run."""
+    t = agg["time"]
+    sel = t >= t[-1] - frac * (t[-1] - t[0])
+    v = agg[key][sel]
+    v = v[np.isfinite(v)]
+    return float(np.mean(v)) if v.size else math.nan
+
+
+def growth_ratio(agg):
+    """Growth of the mean size over the last third of the run over that in the first third."""
+    t, m = agg["time"], agg["mean_size"]
+    edges = t[0] + (t[-1] - t[0]) * np.array([0, 1 / 3, 2 / 3, 1])
+    v = np.interp(edges, t, m)
+    first, last = v[1] - v[0], v[3] - v[2]
+    return last / first if first > 0 else math.nan
+
+
+def _fit(eps, mean, sel):
+    """(slope, intercept, R^2) of mean = a + b log10 eps over sel; nan below 3 points."""
+    if np.count_nonzero(sel) < 3:
+        return math.nan, math.nan, math.nan
+    fit = stats.linregress(np.log10(eps[sel]), mean[sel])
+    return fit.slope, fit.intercept, fit.rvalue ** 2
+
+
+def analyse_sweep(runs, t_report, tol):
+    eps = np.array([r["eps"] for r in runs])
+    mean = np.array([value_at(r["agg"], "mean_size", t_report) for r in runs])
+    ref = mean[0]
+    excess = mean / ref - 1
+    agglomerates_ = excess > tol
+    res = {"eps": eps, "mean": mean, "ref": ref, "excess": excess, "agg": agglomerates_,
+           "ref_eps": eps[0]}
+    above = np.flatnonzero(agglomerates_)
+    if above.size:
+        first = above[0]
+        res["onset_hi"] = eps[first]
+        res["onset_lo"] = eps[first - 1] if first > 0 else math.nan
+    else:
+        res["onset_hi"] = res["onset_lo"] = math.nan
+    # the paper's Figure 5 range, 1e-8 to 1e-6 J, from the onset's lower end when that lies
+    # inside it (the knee belongs to the line, as in the paper's figure)
+    lo = res["onset_lo"] if np.isfinite(res["onset_lo"]) else res["onset_hi"]
+    lo = max(lo, PAPER["onset"]) if np.isfinite(lo) else math.nan
+    sel = (eps >= lo * (1 - 1e-9)) & (eps <= PAPER["fit_max"] * (1 + 1e-9)) \
+        if np.isfinite(lo) else eps < 0
+    res["fit_sel"] = sel
+    res["slope"], res["intercept"], res["r2"] = _fit(eps, mean, sel)
+    # and over every agglomerating run, for the record
+    res["slope_all"], _, res["r2_all"] = _fit(eps, mean, agglomerates_)
+    res["spearman"] = float(stats.spearmanr(eps, mean).correlation) if len(eps) > 2 else math.nan
+    res["growth"] = np.array([growth_ratio(r["agg"]) for r in runs])
+    res["near_far"] = np.array([late(r["agg"], "mean_near") / late(r["agg"], "mean_far")
+                                for r in runs])
+    return res
+
+
+# ---------------------------------------------------------------------------------------
+# Figures
+# ---------------------------------------------------------------------------------------
+
+def write_rows(path, header, rows):
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(header)
+        w.writerows(rows)
+
+
+def fig3(run, out):
+    frames = read_dump_frames(os.path.join(run["folder"], "valve.dump"))
+    picks = valve_plots.phase_frames(run["series"], frames)
+    valve_plots.plot_velocity(frames, picks, os.path.join(out, "fig3_velocity.png"))
+    rows = []
+    for label, (step, _, d) in picks:
+        fluid = d["type"] <= 2
+        sp = np.hypot(d["vx"], d["vy"])
+        rows += [(label, step, int(i), x, y, vx, vy, s) for i, x, y, vx, vy, s in
+                 zip(d["id"][fluid], d["x"][fluid], d["y"][fluid], d["vx"][fluid],
+                     d["vy"][fluid], sp[fluid])]
+    write_rows(os.path.join(out, "fig3_velocity.csv"),
+               ("phase", "timestep", "id", "x", "y", "vx", "vy", "speed"), rows)
+    return {label: float(np.max(np.hypot(d["vx"], d["vy"])[d["type"] <= 2]))
+            for label, (_, _, d) in picks}
+
+
+def fig4(runs, out):
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    cmap = plt.get_cmap("viridis")
+    rows = []
+    for k, r in enumerate(runs):
+        a = r["agg"]
+        ax.plot(a["time"], a["mean_size"], "o-", ms=3,
+                color=cmap(k / max(1, len(runs) - 1)), label=f"eps = {r['eps']:.0e} J")
+        rows += [(r["eps"], t, m, n, lg) for t, m, n, lg in
+                 zip(a["time"], a["mean_size"], a["n_agglomerates"], a["largest"])]
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("mean agglomerate size")
+    ax.legend(fontsize=8, ncol=2)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "fig4_mean_size_time.png"), dpi=120)
+    plt.close(fig)
+    write_rows(os.path.join(out, "fig4_mean_size_time.csv"),
+               ("eps", "time", "mean_size", "n_agglomerates", "largest"), rows)
+
+
+def fig5(res, t_report, out):
+    eps, mean = res["eps"], res["mean"]
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    ax.plot(np.log10(eps), mean, "ko", label=f"mean size at t = {t_report:.3g} s")
+    ax.axhline(res["ref"], color="0.6", ls=":", label="eps = 1e-16 reference")
+    if np.isfinite(res["onset_hi"]):
+        lo = res["onset_lo"] if np.isfinite(res["onset_lo"]) else res["onset_hi"]
+        ax.axvspan(math.log10(lo), math.log10(res["onset_hi"]), color="tab:orange", alpha=0.2,
+                   label="onset bracket")
+    if np.isfinite(res["slope"]):
+        xs = np.log10(eps[res["fit_sel"]])
+        ax.plot(xs, res["intercept"] + res["slope"] * xs, "-", color="tab:blue",
+                label=f"fit: slope {res['slope']:.3g} per decade, R$^2$ = {res['r2']:.3f}")
+    ax.axvline(math.log10(PAPER["onset"]), color="tab:red", ls="--", lw=0.8,
+               label="paper's onset 1e-8 J")
+    ax.set_xlabel("log10 eps [J]")
+    ax.set_ylabel("mean agglomerate size")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "fig5_mean_size_log_eps.png"), dpi=120)
+    plt.close(fig)
+    fit = res["intercept"] + res["slope"] * np.log10(eps)
+    write_rows(os.path.join(out, "fig5_mean_size_log_eps.csv"),
+               ("eps", "log10_eps", "mean_size", "excess_over_reference", "agglomerates",
+                "in_fit", "fit"),
+               [(e, math.log10(e), m, x, int(a), int(s), f if s else "") for e, m, x, a, s, f in
+                zip(eps, mean, res["excess"], res["agg"], res["fit_sel"], fit)])
+
+
+def fig6(run, meta, out):
+    """Last frame: sticky particles by agglomerate size, around each valve."""
+    frames = read_dump_frames(os.path.join(run["folder"], "valve.dump"))
+    step, bounds, d = frames[-1]
+    lo = np.array([b[0] for b in bounds])
+    hi = np.array([b[1] for b in bounds])
+    sticky = d["type"] == 2
+    pos = np.column_stack([d["x"][sticky], d["y"][sticky]])
+    cutoff = agglomerates.default_cutoff(agglomerates.rstar_from_json(meta))
+    polys = agglomerates.polygons_from_json(meta)
+    _, labels = agglomerates.label_agglomerates(pos, lo[:2], hi[:2], (True, False), cutoff)
+    sizes = np.bincount(labels)[labels]
+    near = agglomerates.inside_regions(pos, polys, lo[:2], hi[:2], (True, False))
+    xv = [meta["derived"]["xvalve1"], meta["derived"]["xvalve2"]]
+    half = 0.6 * meta["derived"]["D"] * 2
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
+    vmax = max(2, int(sizes.max()))
+    solid = d["type"] >= 3
+    fluid = d["type"] == 1
+    for ax, x0, name in zip(axes, xv, ("valve 1", "valve 2")):
+        ax.scatter(d["x"][fluid] * 1e3, d["y"][fluid] * 1e3, s=2, c="0.85", linewidths=0)
+        ax.scatter(d["x"][solid] * 1e3, d["y"][solid] * 1e3, s=3, c="k", linewidths=0)
+        sc = ax.scatter(pos[:, 0] * 1e3, pos[:, 1] * 1e3, s=14, c=sizes, cmap="plasma_r",
+                        vmin=1, vmax=vmax, linewidths=0)
+        for poly in polys.values():
+            p = np.asarray(poly)
+            ax.plot(np.append(p[:, 0], p[0, 0]) * 1e3, np.append(p[:, 1], p[0, 1]) * 1e3,
+                    "--", color="tab:green", lw=0.8)
+        ax.set_xlim((x0 - half) * 1e3, (x0 + half) * 1e3)
+        ax.set_aspect("equal")
+        ax.set_title(f"{name}, eps = {run['eps']:.0e} J, step {step}")
+        ax.set_xlabel("x [mm]")
+    axes[0].set_ylabel("y [mm]")
+    fig.colorbar(sc, ax=axes, label="agglomerate size", shrink=0.8)
+    fig.savefig(os.path.join(out, "fig6_agglomerates.png"), dpi=120)
+    plt.close(fig)
+    ids = d["id"][sticky]
+    write_rows(os.path.join(out, "fig6_agglomerates.csv"),
+               ("id", "x", "y", "agglomerate", "size", "near_leaflet"),
+               [(int(i), x, y, int(lab), int(s), int(n)) for i, x, y, lab, s, n in
+                zip(ids, pos[:, 0], pos[:, 1], labels, sizes, near)])
+
+
+# ---------------------------------------------------------------------------------------
+# Report
+# ---------------------------------------------------------------------------------------
+
+def yes(flag):
+    return "**yes**" if flag else "**no**"
+
+
+def claims(res, runs):
+    eps = res["eps"]
+    small = (eps < PAPER["onset"]) & (eps > res["ref_eps"])
+    above = res["agg"]
+    out = []
+    ok = bool(small.any()) and not bool(np.any(res["agg"][small]))
+    out.append(("No agglomeration at small eps (below 1e-8 J)",
+                f"excess mean size over the 1e-16 reference at eps < 1e-8: "
+                f"{', '.join(f'{e:.0e}: {x:+.3f}' for e, x in zip(eps[small], res['excess'][small]))}",
+                yes(ok)))
+    if np.isfinite(res["onset_hi"]):
+        lo, hi = res["onset_lo"], res["onset_hi"]
+        inside = (hi >= PAPER["onset"] / 10) and ((not np.isfinite(lo)) or lo <= PAPER["onset"] * 10)
+        out.append(("Onset of agglomeration near 1e-8 J",
+                    f"onset between {lo:.0e} and {hi:.0e} J (within a decade of 1e-8: "
+                    f"{'yes' if inside else 'no'})", yes(inside)))
+    else:
+        out.append(("Onset of agglomeration near 1e-8 J", "no run agglomerates", yes(False)))
+    lin = np.isfinite(res["r2"]) and res["r2"] >= 0.9 and res["slope"] > 0
+    out.append(("Mean size linear in log10 eps above the onset (Fig. 5)",
+                f"slope {res['slope']:.3g} per decade, R^2 = {res['r2']:.3f} over the "
+                f"{int(np.count_nonzero(res['fit_sel']))} runs in 1e-8 to 1e-6 J (over every "
+                f"agglomerating run: slope {res['slope_all']:.3g}, R^2 = {res['r2_all']:.3f})",
+                yes(lin)))
+    out.append(("The larger eps, the larger the agglomerates",
+                f"Spearman rank correlation of mean size with eps {res['spearman']:.3f}",
+                yes(res["spearman"] >= 0.9)))
+    g = res["growth"][above]
+    plateau = g.size > 0 and bool(np.all(np.isfinite(g))) and bool(np.all(g < 0.5))
+    out.append(("Mean size levels off in time (plateau, Fig. 4)",
+                "growth in the last third / first third of the run: " +
+                (", ".join(f"{e:.0e}: {x:.2f}" for e, x in zip(eps[above], g)) or "no run"),
+                yes(plateau)))
+    nf = res["near_far"][above]
+    larger = nf.size > 0 and bool(np.nanmean(nf) > 1) and \
+        np.count_nonzero(nf > 1) > nf.size / 2
+    out.append(("Larger agglomerates near the leaflets (Fig. 6)",
+                "mean size near / elsewhere, last third: " +
+                (", ".join(f"{e:.0e}: {x:.2f}" for e, x in zip(eps[above], nf)) or "no run"),
+                yes(larger)))
+    return out
+
+
+def write_report(index, runs, res, t_report, tol, vmax3, out):
+    lines = ["# eps sweep: agglomeration in the dual venous valve", ""]
+    n_sticky = int(runs[0]["agg"]["n_sticky"][0])
+    walls = [r["wall_s"] for r in runs]
+    lines += [f"Scene: preset `{index['preset']}` (seed {index['seed']}), "
+              f"{int(runs[0]['summary'].get('atoms', 0))} particles, {n_sticky} sticky; "
+              f"{index['time']:g} s simulated per run, contraction period {index['period']:g} s; "
+              f"eps scaling `{index['eps_scale']}` (eps_run = eps (dx/1e-4)^2 for `mass`); "
+              f"extra variables {index['vars'] or 'none'}.",
+              f"Runs: {len(runs)}, {index['jobs']} at a time, {index['np']} rank(s) each; "
+              f"wall time of the sweep {index.get('wall_total_s', 0) / 60:.1f} min "
+              f"(per run {min(walls) / 60:.1f} to {max(walls) / 60:.1f} min).",
+              f"Mean sizes at t_report = {t_report:.3g} s (the paper's 12.5 s of 15 s, "
+              f"scaled); agglomeration = mean size more than {100 * tol:g}% above the eps = "
+              f"{res['ref_eps']:.0e} reference ({res['ref']:.4f}).", "",
+              "| eps [J] | eps_run [J] | mean size | excess | largest | mean near | "
+              "mean elsewhere | near/elsewhere (last third) | growth last/first third | "
+              "vmax [m/s] | wall [min] |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for k, r in enumerate(runs):
+        a = r["agg"]
+        lines.append(
+            f"| {r['eps']:.0e} | {r['eps_run']:.3g} | {res['mean'][k]:.3f} | "
+            f"{res['excess'][k]:+.3f} | {value_at(a, 'largest', t_report):.0f} | "
+            f"{value_at(a, 'mean_near', t_report):.3f} | {value_at(a, 'mean_far', t_report):.3f} | "
+            f"{res['near_far'][k]:.2f} | {res['growth'][k]:.2f} | "
+            f"{np.max(r['series']['vmax']):.3f} | {r['wall_s'] / 60:.1f} |")
+    lines += ["", "## The paper's claims", "", "| claim | our numbers | reproduced |",
+              "|---|---|---|"]
+    lines += [f"| {c} | {n} | {v} |" for c, n, v in claims(res, runs)]
+    lines += ["", "## Figures", "",
+              "* `fig3_velocity.png`: fluid speed, largest eps run, last cycle: " +
+              ", ".join(f"{k}: max {v:.3f} m/s" for k, v in vmax3.items()),
+              "* `fig4_mean_size_time.png`, `fig5_mean_size_log_eps.png`, "
+              "`fig6_agglomerates.png` (and a CSV of each)", "",
+              "Definitions: see `python3 -m analysis.sweep_report --help` and doc/sweep.md."]
+    with open(os.path.join(out, "report.md"), "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+    return lines
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python3 -m analysis.sweep_report",
+                                 description=__doc__.splitlines()[0])
+    ap.add_argument("out", help="sweep folder (with sweep.json)")
+    ap.add_argument("--t-report", type=float,
+                    help="time of Figure 5 (default 12.5/15 of the run's time)")
+    ap.add_argument("--tol", type=float, default=0.05,
+                    help="relative excess mean size that counts as agglomeration")
+    ap.add_argument("--fig-eps", type=float, help="eps of Figures 3 and 6 (default the largest)")
+    ap.add_argument("--quiet", action="store_true")
+    a = ap.parse_args(argv)
+    index, runs = load(a.out)
+    t_report = a.t_report or index["time"] * PAPER["t_report"] / PAPER["t_total"]
+    res = analyse_sweep(runs, t_report, a.tol)
+    pick = runs[-1] if a.fig_eps is None else min(runs, key=lambda r: abs(math.log(r["eps"] / a.fig_eps)))
+    meta = agglomerates.read_valve_json(os.path.join(index["geom"], "valve.json"))
+    vmax3 = fig3(pick, a.out)
+    fig4(runs, a.out)
+    fig5(res, t_report, a.out)
+    fig6(pick, meta, a.out)
+    lines = write_report(index, runs, res, t_report, a.tol, vmax3, a.out)
+    if not a.quiet:
+        print("\n".join(lines))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,170 @@
+"""Hard cases (doc/valve.md, "Hard cases"): each either runs stably to a physical result or
+stops with an error that names the cause and the fix; never a NaN carried on or lost atoms.
+
+Two of them are in test_bad_input.py: a time step 2x beyond the springs' limit
+(valve-dt-springs) and beyond the acoustic limit (fix-dt-acoustic), and particles placed on
+top of each other or of a wall (sph-overlap, fsi-overlap)."""
+import os
+import re
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from analysis import agglomerates
+from analysis.validate import read_dump_frames
+from analysis.valve_plots import escaped_fluid, read_series
+from conftest import ROOT, run_lmp, summary
+from test_restart import FIXES, SETUP
+
+DECK = os.path.join(ROOT, "inputs", "valve.in")
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    out = tmp_path_factory.mktemp("geom")
+    subprocess.run([sys.executable, "-m", "geometry.valve", "--preset", "tiny", "--out", str(out),
+                    "--no-png", "--quiet"], cwd=ROOT, check=True, capture_output=True)
+    return out
+
+
+def _finite_frames(out):
+    frames = read_dump_frames(os.path.join(out, "valve.dump"))
+    for _, _, d in frames:
+        for k in ("x", "y", "vx", "vy"):
+            assert np.all(np.isfinite(d[k])), k
+    return frames
+
+
+def test_strongest_stickiness_of_the_paper(plugin_built, tiny, tmp_path):
+    """eps = 2e-5 J (paper-equivalent, x (dx/1e-4)^2 = 64 at the tiny preset): the sticky
+    particles clump within 0.03 s and the run stays stable (fix dmp/sph's checks pass)."""
+    res = run_lmp(DECK, dict(geom=tiny, preset="tiny", time=0.03, eps=2e-5 * 64, out=tmp_path,
+                             nframes=3))
+    s = summary(res.stdout, "VALVE")
+    assert s["atoms"] == 3556 and s["n_outside"] == 0
+    frames = _finite_frames(tmp_path)
+    meta = agglomerates.read_valve_json(os.path.join(tiny, "valve.json"))
+    rows, _, _, _ = agglomerates.analyse(
+        os.path.join(tmp_path, "valve.dump"),
+        agglomerates.default_cutoff(agglomerates.rstar_from_json(meta)))
+    assert rows[0]["mean_size"] == 1.0 and rows[-1]["mean_size"] > 2.0, rows[-1]
+    assert len(frames) >= 3
+
+
+def test_five_times_the_papers_force_presses_the_leaflets_together(plugin_built, tiny, tmp_path):
+    """F = 5 x Table 1 (0.32 N/m per tiny-preset particle, 25 x the calibrated default), square
+    waveform: section 1 closes valve 1 by reverse pressure until its tips touch (contact
+    repulsion at 1 dx); the leaflets never pass through each other, no fluid leaves."""
+    res = run_lmp(DECK, dict(geom=tiny, preset="tiny", time=0.1, period=0.4, F=0.32,
+                             waveform="square", out=tmp_path, nframes=10))
+    s = summary(res.stdout, "VALVE")
+    assert s["atoms"] == 3556
+    series = read_series(str(tmp_path))
+    dx = 8e-4
+    assert series["gap1"].min() < 0.8e-3 * 1.05       # tips pressed to contact (1 dx)
+    assert series["gap1"].min() > 0.5 * dx             # ... but not through each other
+    assert series["gap2"].max() > 1.05e-3              # valve 2 opens
+    frames = _finite_frames(tmp_path)
+    # no fluid got through a wall (the unpushed section bulges outward under this force, so
+    # the deck's fixed |y| bound n_outside is not the test here; measured over 0.4 s: it
+    # reaches 32 where section 2 bulges 3.8 mm out, while escaped_fluid stays 0)
+    assert all(escaped_fluid(f, dx, 0.1792) == 0 for f in frames)
+    # the upper and lower leaflets of each valve (mol 11/12, 21/22) stay apart everywhere
+    import json
+    bodies = json.load(open(os.path.join(tiny, "valve.json")))["bodies"]
+    ids = {name: np.arange(b["ids"][0], b["ids"][1] + 1) for name, b in bodies.items()
+           if name.startswith("leaf_")}
+    for _, _, d in frames:
+        pos = dict(zip(d["id"], np.column_stack([d["x"], d["y"]])))
+        for v in ("v1", "v2"):
+            up = np.array([pos[i] for i in ids[f"leaf_{v}_up"]])
+            lo = np.array([pos[i] for i in ids[f"leaf_{v}_lo"]])
+            dmin = np.min(np.hypot(*(up[:, None, :] - lo[None, :, :]).transpose(2, 0, 1)))
+            assert dmin > 0.5 * dx, (v, dmin)
+            assert np.all(up[:, 1] > lo[:, 1].min())     # upper leaflet stays above
+
+
+def test_restart_mid_cycle_continues_exactly(plugin_built, tiny, tmp_path):
+    """0.006 s straight against 0.003 s, write_restart, read_restart, on to 0.006 s (mid-way
+    through the first contraction of a 0.01 s cycle): the same frames, the same contraction
+    force at every thermo row, positions and velocities equal to round-off."""
+    base = dict(geom=tiny, preset="tiny", period=0.01, dumpfmt="%.17g")
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    run_lmp(DECK, dict(base, time=0.006, nframes=2, out=tmp_path / "a"))
+    # the same frame interval in both pieces: nframes in proportion to time
+    run_lmp(DECK, dict(base, time=0.003, nframes=1, out=tmp_path / "b", restart="yes"))
+    assert os.path.isfile(tmp_path / "b" / "valve.restart")
+    run_lmp(DECK, dict(base, time=0.006, nframes=2, out=tmp_path / "b", **{"continue": "yes"}))
+    a = read_dump_frames(tmp_path / "a" / "valve.dump")
+    b = read_dump_frames(tmp_path / "b" / "valve.dump")
+    assert [f[0] for f in a] == [f[0] for f in b]     # the same frames, appended
+    # within round-off: the continued run builds its neighbour lists afresh at the restart
+    # step, so its pair sums run in another order (LAMMPS's own restart behaviour); after
+    # 447 more steps that leaves ~3e-9 dx in positions and ~1e-7 of the largest speed in
+    # velocities (measured), far below anything physical
+    dx = 8e-4
+    for key, scale, tol in (("x", dx, 1e-7), ("y", dx, 1e-7), ("vx", None, 1e-5),
+                            ("vy", None, 1e-5)):
+        ref = a[-1][2][key]
+        scale = scale or np.max(np.abs(ref))
+        assert np.max(np.abs(ref - b[-1][2][key])) < tol * scale, key
+        assert not np.array_equal(ref, a[0][2][key]) or key != "vx"   # it did move
+    sa, sb = read_series(str(tmp_path / "a")), read_series(str(tmp_path / "b"))
+    # the continued piece writes its rows at the straight run's interval (nsteps/200 of the
+    # same total): at the times both have, the contraction force is the same, so the clock
+    # came back with the restart
+    common, ia, ib = np.intersect1d(sa["time"], sb["time"], return_indices=True)
+    later = common > 0.0031
+    assert np.count_nonzero(later) > 90
+    np.testing.assert_array_equal(sa["F1"][ia][later], sb["F1"][ib][later])
+    assert sa["F1"].max() > 0
+
+
+# the SPH box of test_restart.py (fluid around a stationary obstacle), its fixes with FIXARGS
+SPH_BOX = SETUP + FIXES.replace("fix integrate fluid dmp/sph",
+                                "fix integrate fluid dmp/sph FIXARGS") + "run 20\n"
+
+
+@pytest.mark.parametrize("change, words", [
+    ("set atom 7 d_rho 2200", "above maxdev 0.5"),
+    ("set atom 9 d_rho 1e400", "atom 9 (type 1) has density inf"),
+    ("velocity all set 60 0 0 units box", "is above the acoustic limit"),
+])
+def test_a_run_that_goes_wrong_is_stopped_at_the_next_check(plugin_built, tmp_path, change,
+                                                           words):
+    """Mid-run: a density far off rho0, a density that is not finite, a flow speed that
+    makes dt exceed 0.25 h/(c0 + |v|max): fix dmp/sph stops within 'check' steps and says
+    which atom, what value and what to do."""
+    deck = tmp_path / "box.in"
+    deck.write_text(SPH_BOX.replace("FIXARGS", "check 10") + f"{change}\nrun 20\n")
+    res = run_lmp(str(deck), check=False)
+    assert res.returncode != 0
+    out = res.stdout + res.stderr
+    assert words in out, out[-2000:]
+    assert re.search(r"reduce the time ?step", out)
+
+
+def test_dtlimit_warn_reports_and_goes_on(plugin_built, tmp_path):
+    deck = tmp_path / "box.in"
+    deck.write_text(SPH_BOX.replace("FIXARGS", "dtlimit warn").replace("timestep 1e-6",
+                                                                      "timestep 7e-6"))
+    res = run_lmp(str(deck))
+    assert "WARNING" in res.stdout and "above the acoustic limit" in res.stdout
+    assert "Loop time" in res.stdout
+
+
+def test_escaped_fluid_counts_only_fluid_beyond_the_walls():
+    """Walls at |y| = 1 mm along a periodic 10 mm box, one bulged out to 3 mm: fluid inside
+    or in the bulge is not counted, fluid beyond a wall is."""
+    x = np.arange(0, 10e-3, 0.1e-3)
+    wall_y = np.where((x > 4e-3) & (x < 6e-3), 3e-3, 1e-3)
+    fx = np.array([1e-3, 5e-3, 5e-3, 8e-3, 8e-3])
+    fy = np.array([0.5e-3, 2.5e-3, -0.5e-3, 1.3e-3, -1.02e-3])   # the 4th is out
+    d = {"x": np.concatenate([x, x, fx]), "y": np.concatenate([wall_y, -wall_y, fy]),
+         "type": np.concatenate([np.full(2 * len(x), 3), np.ones(len(fx), int)])}
+    assert escaped_fluid((0, None, d), 0.1e-3, 10e-3) == 1
+    d["y"][-1] = -1.2e-3                                            # and now the 5th
+    assert escaped_fluid((0, None, d), 0.1e-3, 10e-3) == 2

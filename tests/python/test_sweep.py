@@ -1,0 +1,143 @@
+"""analysis.sweep and analysis.sweep_report: a tiny two-eps sweep end to end (resume, refusal
+to overwrite, a failing run), and the report's claim logic on synthetic series."""
+import json
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from analysis import sweep, sweep_report
+from conftest import ROOT, mpi_env
+
+
+def _sweep(args, check=True):
+    res = subprocess.run([sys.executable, "-m", "analysis.sweep", *args], cwd=ROOT,
+                         env=mpi_env(), capture_output=True, text=True, timeout=600)
+    if check:
+        assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    return res
+
+
+@pytest.fixture(scope="module")
+def tiny_sweep(plugin_built, tmp_path_factory):
+    out = tmp_path_factory.mktemp("sweep")
+    geom = tmp_path_factory.mktemp("geom")
+    args = ["--out", str(out), "--geom", str(geom), "--preset", "tiny", "--time", "0.03",
+            "--eps", "1e-16", "1e-5", "--nframes", "4", "--jobs", "2", "--progress", "1"]
+    res = _sweep(args)
+    return out, geom, args, res
+
+
+def test_two_eps_sweep_writes_runs_figures_and_report(tiny_sweep):
+    out, geom, _, res = tiny_sweep
+    assert "2 to run" in res.stdout and "finished in" in res.stdout
+    index = json.load(open(out / "sweep.json"))
+    assert [r["eps"] for r in index["runs"]] == [1e-16, 1e-5]
+    dx = json.load(open(geom / "valve.json"))["derived"]["dx"]
+    # the mass scaling of eps: eps_run = eps (dx / 1e-4)^2
+    assert index["runs"][1]["eps_run"] == pytest.approx(1e-5 * (dx / 1e-4) ** 2, rel=1e-12)
+    for r in index["runs"]:
+        done = json.load(open(out / r["folder"] / "done.json"))
+        assert done["params"]["eps_run"] == r["eps_run"]
+        assert done["summary"]["n_outside"] == 0
+        assert os.path.isfile(out / r["folder"] / "valve_agglomerates.csv")
+    for stem in ("fig3_velocity", "fig4_mean_size_time", "fig5_mean_size_log_eps",
+                 "fig6_agglomerates"):
+        assert os.path.getsize(out / f"{stem}.png") > 1000
+        assert os.path.getsize(out / f"{stem}.csv") > 20
+    ref = sweep_report.read_csv(out / "eps_1e-16" / "valve_agglomerates.csv")
+    sticky = sweep_report.read_csv(out / "eps_1e-05" / "valve_agglomerates.csv")
+    # the separated draw: everyone alone at t = 0; no attraction keeps it so for 0.03 s
+    assert sticky["mean_size"][0] == 1.0 and ref["mean_size"][-1] < 1.05
+    # eps = 1e-5 J pulls the sticky particles together within 0.03 s
+    assert sticky["mean_size"][-1] > 1.5
+    report = open(out / "report.md").read()
+    assert "| 1e-05 |" in report and "## The paper's claims" in report
+    # Figure 4's CSV holds every frame of both runs
+    fig4 = np.genfromtxt(out / "fig4_mean_size_time.csv", delimiter=",", names=True)
+    assert len(fig4) == len(ref["time"]) + len(sticky["time"])
+
+
+def test_sweep_resumes_and_never_overwrites(tiny_sweep):
+    out, _, args, _ = tiny_sweep
+    stamp = os.path.getmtime(out / "eps_1e-05" / "done.json")
+    res = _sweep(args + ["--no-report"])
+    assert "2 finished before, 0 to run" in res.stdout
+    assert os.path.getmtime(out / "eps_1e-05" / "done.json") == stamp
+    # the same folder with another simulated time: refused, nothing touched
+    changed = [a if a != "0.03" else "0.04" for a in args]
+    res = _sweep(changed + ["--no-report"], check=False)
+    assert res.returncode == 2
+    assert "holds a finished run with other parameters" in res.stderr
+    assert os.path.getmtime(out / "eps_1e-05" / "done.json") == stamp
+
+
+def test_failing_run_is_recorded_and_the_sweep_exits_1(plugin_built, tiny_sweep, tmp_path):
+    _, geom, _, _ = tiny_sweep
+    res = _sweep(["--out", str(tmp_path), "--geom", str(geom), "--time", "0.01",
+                  "--eps", "1e-8", "--var", "waveform=bogus", "--no-report"], check=False)
+    assert res.returncode == 1
+    failed = json.load(open(tmp_path / "eps_1e-08" / "failed.json"))
+    assert failed["rc"] != 0 and "bogus" in failed["log_tail"]
+    assert not os.path.exists(tmp_path / "eps_1e-08" / "done.json")
+
+
+@pytest.mark.parametrize("bad, msg", [
+    (["--eps", "1e-8", "1e-8"], "lists a value twice"),
+    (["--eps", "-1"], "must be > 0"),
+    (["--var", "eps=1"], "set it with its own option"),
+    (["--var", "novalue"], "NAME=VALUE"),
+    (["--jobs", "0"], "--jobs and --np must be >= 1"),
+])
+def test_bad_arguments(bad, msg, tmp_path, capsys):
+    with pytest.raises(SystemExit):
+        sweep.parse_args(["--out", str(tmp_path)] + bad)
+    assert msg in capsys.readouterr().err
+
+
+# --- the report's claim logic on synthetic series -----------------------------------------
+
+def _run(eps, mean_end, near_far=1.5, shape="plateau"):
+    t = np.linspace(0, 5, 41)
+    grow = 1 - np.exp(-t / 1.0) if shape == "plateau" else t / t[-1]
+    mean = 1 + (mean_end - 1) * grow
+    far = mean / np.where(mean > 1.01, near_far, 1.0) ** 0.5
+    near = far * np.where(mean > 1.01, near_far, 1.0)
+    agg = {"time": t, "mean_size": mean, "mean_near": near, "mean_far": far,
+           "largest": np.ceil(mean * 3), "n_sticky": np.full_like(t, 200),
+           "n_agglomerates": 200 / mean}
+    return {"eps": eps, "eps_run": eps, "agg": agg, "wall_s": 60.0,
+            "series": {"vmax": np.full(5, 0.05)}, "summary": {"atoms": 3556}}
+
+
+def test_claims_on_a_series_with_the_papers_shape():
+    """Flat below 1e-8, then linear in log10 eps: onset bracket (1e-9, 1e-8] or (1e-8, 1e-7],
+    slope and R^2 exact, plateau and near-leaflet ratio found."""
+    eps = [1e-16, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 2e-5]
+    runs = [_run(e, 1.0 + max(0.0, 0.8 * (math.log10(e) + 8))) for e in eps]
+    res = sweep_report.analyse_sweep(runs, t_report=5.0 * 12.5 / 15, tol=0.05)
+    assert res["onset_lo"] == 1e-8 and res["onset_hi"] == 1e-7
+    # fit from the bracket's lower end to 1e-6: 1e-8, 1e-7, 1e-6
+    assert list(np.array(eps)[res["fit_sel"]]) == [1e-8, 1e-7, 1e-6]
+    factor = 1 - math.exp(-12.5 / 15 * 5)
+    assert res["slope"] == pytest.approx(0.8 * factor, rel=1e-3)   # frames 0.125 s apart
+    assert res["r2"] == pytest.approx(1.0, abs=1e-12)
+    verdicts = {c: v for c, _, v in sweep_report.claims(res, runs)}
+    assert all(v == "**yes**" for v in verdicts.values()), verdicts
+
+
+def test_claims_fail_where_the_series_does_not_have_them():
+    """Agglomeration at every eps, linear growth in time, no near-leaflet excess: the
+    small-eps, plateau and near-leaflet claims are reported as not reproduced."""
+    eps = [1e-16, 1e-10, 1e-9, 1e-8, 1e-7]
+    runs = [_run(1e-16, 1.0)] + [_run(e, 2.0 + 0.01 * k, near_far=0.8, shape="linear")
+                                 for k, e in enumerate(eps[1:])]
+    res = sweep_report.analyse_sweep(runs, t_report=5.0, tol=0.05)
+    verdicts = {c.split(" (")[0]: v for c, _, v in sweep_report.claims(res, runs)}
+    assert verdicts["No agglomeration at small eps"] == "**no**"
+    assert verdicts["Mean size levels off in time"] == "**no**"
+    assert verdicts["Larger agglomerates near the leaflets"] == "**no**"
+    assert res["onset_lo"] == 1e-16 and res["onset_hi"] == 1e-10
