@@ -133,14 +133,16 @@ SPH_BOX = SETUP + FIXES.replace("fix integrate fluid dmp/sph",
     ("set atom 9 d_rho 1e400", "atom 9 (type 1) has density inf"),
     ("velocity all set 60 0 0 units box", "is above the acoustic limit"),
 ])
+@pytest.mark.parametrize("nprocs", [1, 2])
 def test_a_run_that_goes_wrong_is_stopped_at_the_next_check(plugin_built, tmp_path, change,
-                                                           words):
+                                                           words, nprocs):
     """Mid-run: a density far off rho0, a density that is not finite, a flow speed that
     makes dt exceed 0.25 h/(c0 + |v|max): fix dmp/sph stops within 'check' steps and says
-    which atom, what value and what to do."""
+    which atom, what value and what to do, on 2 ranks too (the worst atom may sit on either;
+    every rank reaches the same error, none hangs)."""
     deck = tmp_path / "box.in"
     deck.write_text(SPH_BOX.replace("FIXARGS", "check 10") + f"{change}\nrun 20\n")
-    res = run_lmp(str(deck), check=False)
+    res = run_lmp(str(deck), check=False, nprocs=nprocs, timeout=120)
     assert res.returncode != 0
     out = res.stdout + res.stderr
     assert words in out, out[-2000:]
@@ -168,3 +170,18 @@ def test_escaped_fluid_counts_only_fluid_beyond_the_walls():
     assert escaped_fluid((0, None, d), 0.1e-3, 10e-3) == 1
     d["y"][-1] = -1.2e-3                                            # and now the 5th
     assert escaped_fluid((0, None, d), 0.1e-3, 10e-3) == 2
+
+
+def test_the_checks_change_nothing(plugin_built, tmp_path):
+    """check 5 against check 0 over 40 steps on 2 ranks: identical positions and densities
+    (the checks only read)."""
+    out = {}
+    for args in ("check 5", "check 0"):
+        deck = tmp_path / f"{args.replace(' ', '')}.in"
+        dump = tmp_path / f"{args.replace(' ', '')}.dump"
+        deck.write_text(SPH_BOX.replace("FIXARGS", args) + "run 20\n" +
+                        f"write_dump all custom {dump} id x y vx d_rho modify sort id "
+                        "format float %.17g\n")
+        run_lmp(str(deck), nprocs=2)
+        out[args] = np.loadtxt(dump, skiprows=9)
+    np.testing.assert_array_equal(out["check 5"], out["check 0"])
