@@ -39,7 +39,7 @@ test: test-unit test-python
 # contraction cycle of 3 s) on all cores, then its figures (velocity field,
 # leaflet gaps, flow rate, agglomerates). About 25 minutes on 2 cores;
 # RUN_ARGS adds lmp -var options, e.g. RUN_ARGS="-var time 15 -var eps 1e-7".
-# run-quick: the tiny preset, one cycle (~5 minutes on 2 cores).
+# run-quick: the tiny preset, one cycle (7 minutes at the 1-core rate).
 RUN_ARGS ?=
 run: build
 	@mkdir -p $(RESULTS)/valve
