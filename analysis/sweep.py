@@ -37,7 +37,7 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 if ROOT not in sys.path:
     sys.path.insert(0, ROOT)
 
-from analysis import agglomerates  # noqa: E402
+from analysis import agglomerates, valve_plots  # noqa: E402
 
 DEFAULT_EPS = (1e-16, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 2e-5)
 DX_REF = 1e-4  # the paper's particle spacing, to which its eps values belong
@@ -102,8 +102,9 @@ def eps_for_run(eps, scale, dx):
 class Run:
     """One eps of the sweep: its folder, command and state."""
 
-    def __init__(self, eps, args, geom, params):
+    def __init__(self, eps, args, geom, params, meta):
         self.eps = eps
+        self.meta = meta    # the scene's valve.json
         self.eps_run = eps_for_run(eps, args.eps_scale, params["dx"])
         self.folder = os.path.join(args.out, eps_label(eps))
         self.params = dict(params, eps=eps, eps_run=self.eps_run)
@@ -215,15 +216,11 @@ class Run:
         return out
 
     def analyse(self, summary):
-        """Agglomerate series of the run's dump, with the scene's near-leaflet regions."""
-        meta = agglomerates.read_valve_json(self.params_json)
-        rows, dists, _, _ = agglomerates.analyse(
-            os.path.join(self.folder, "valve.dump"),
-            agglomerates.default_cutoff(agglomerates.rstar_from_json(meta)),
-            polygons=agglomerates.polygons_from_json(meta), dt=float(summary["dt"]))
-        agglomerates.write_series(rows, os.path.join(self.folder, "valve_agglomerates.csv"))
-        agglomerates.write_all_distributions(
-            rows, dists, os.path.join(self.folder, "valve_sizes_all.csv"))
+        """Agglomerate series of the run's dump, with the scene's near-leaflet regions: what
+        analysis.valve_plots writes for any valve run (valve_agglomerates.csv/.png,
+        valve_sizes_all.csv)."""
+        valve_plots.agglomerate_figures(self.folder, {"dt": float(summary["dt"]),
+                                                      "eps": self.eps_run}, self.meta)
 
 
 def hms(seconds):
@@ -259,9 +256,7 @@ def run_sweep(args):
     meta = agglomerates.read_valve_json(os.path.join(geom, "valve.json"))
     params = run_parameters(args, meta)
     os.makedirs(args.out, exist_ok=True)
-    runs = [Run(e, args, geom, params) for e in args.eps]
-    for r in runs:
-        r.params_json = os.path.join(geom, "valve.json")
+    runs = [Run(e, args, geom, params, meta) for e in args.eps]
     pending = [r for r in runs if not r.finished()]
     skipped = len(runs) - len(pending)
     write_index(args, runs, geom)

@@ -150,8 +150,8 @@ def write_rows(path, header, rows):
         w.writerows(rows)
 
 
-def fig3(run, out):
-    frames = read_dump_frames(os.path.join(run["folder"], "valve.dump"))
+def fig3(run, frames, out):
+    """The paper's Figure 3 from the run's dump frames."""
     picks = valve_plots.phase_frames(run["series"], frames)
     valve_plots.plot_velocity(frames, picks, os.path.join(out, "fig3_velocity.png"))
     rows = []
@@ -216,9 +216,8 @@ def fig5(res, t_report, out):
                 zip(eps, mean, res["excess"], res["agg"], res["fit_sel"], fit)])
 
 
-def fig6(run, meta, out):
+def fig6(run, frames, meta, out):
     """Last frame: sticky particles by agglomerate size, around each valve."""
-    frames = read_dump_frames(os.path.join(run["folder"], "valve.dump"))
     step, bounds, d = frames[-1]
     lo = np.array([b[0] for b in bounds])
     hi = np.array([b[1] for b in bounds])
@@ -267,7 +266,7 @@ def yes(flag):
     return "**yes**" if flag else "**no**"
 
 
-def claims(res, runs):
+def claims(res):
     eps = res["eps"]
     small = (eps < PAPER["onset"]) & (eps > res["ref_eps"])
     above = res["agg"]
@@ -339,7 +338,7 @@ def write_report(index, runs, res, t_report, tol, vmax3, out):
             f"{np.max(r['series']['vmax']):.3f} | {r['wall_s'] / 60:.1f} |")
     lines += ["", "## The paper's claims", "", "| claim | our numbers | reproduced |",
               "|---|---|---|"]
-    lines += [f"| {c} | {n} | {v} |" for c, n, v in claims(res, runs)]
+    lines += [f"| {c} | {n} | {v} |" for c, n, v in claims(res)]
     lines += ["", "## Figures", "",
               "* `fig3_velocity.png`: fluid speed, largest eps run, last cycle: " +
               ", ".join(f"{k}: max {v:.3f} m/s" for k, v in vmax3.items()),
@@ -367,10 +366,11 @@ def main(argv=None):
     res = analyse_sweep(runs, t_report, a.tol)
     pick = runs[-1] if a.fig_eps is None else min(runs, key=lambda r: abs(math.log(r["eps"] / a.fig_eps)))
     meta = agglomerates.read_valve_json(os.path.join(index["geom"], "valve.json"))
-    vmax3 = fig3(pick, a.out)
+    frames = read_dump_frames(os.path.join(pick["folder"], "valve.dump"))   # Figs. 3 and 6
+    vmax3 = fig3(pick, frames, a.out)
     fig4(runs, a.out)
     fig5(res, t_report, a.out)
-    fig6(pick, meta, a.out)
+    fig6(pick, frames, meta, a.out)
     lines = write_report(index, runs, res, t_report, a.tol, vmax3, a.out)
     if not a.quiet:
         print("\n".join(lines))

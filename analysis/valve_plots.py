@@ -8,7 +8,7 @@ OUT/valve_velocity.png (velocity magnitude when section 1 and when section 2 con
 the paper's Figure 3) and OUT/valve_summary.csv (cycle figures: net flow per cycle,
 backflow fraction, maximum speed, gap ranges). With the deck's run record
 OUT/valve_run.txt (period, dt, the scene folder) it also writes the agglomerate series of
-the run, OUT/valve_agglomerates.csv and OUT/valve_agglomerates.png (mean and largest size
+the run, OUT/valve_agglomerates.csv, OUT/valve_sizes_all.csv and OUT/valve_agglomerates.png (mean and largest size
 against time, near the leaflets and elsewhere; analysis.agglomerates). --period overrides
 the record's period (3 s without a record).
 """
@@ -147,22 +147,26 @@ def read_run_record(out):
     return rec
 
 
-def agglomerate_figures(out, rec, quiet=True):
-    """Agglomerate series of the run's dump with the scene's near-leaflet regions; returns
-    the last frame's row, None when the scene's valve.json cannot be found."""
+def scene_meta(rec):
+    """The scene's valve.json (the record's geom folder, as the deck saw it from its working
+    directory) as a dict; None when the run has no record or the folder is gone."""
     from analysis import agglomerates
     geom = str(rec.get("geom", ""))
-    js = next((p for p in (os.path.join(geom, "valve.json"),
-                           os.path.join(os.path.dirname(out), geom, "valve.json"))
-               if geom and os.path.isfile(p)), None)
-    if js is None:
-        return None
-    meta = agglomerates.read_valve_json(js)
-    rows, _, _, _ = agglomerates.analyse(
+    js = os.path.join(geom, "valve.json")
+    return agglomerates.read_valve_json(js) if geom and os.path.isfile(js) else None
+
+
+def agglomerate_figures(out, rec, meta, quiet=True):
+    """Agglomerate series of the run's dump with the scene's near-leaflet regions
+    (valve_agglomerates.csv, valve_sizes_all.csv, valve_agglomerates.png); returns the last
+    frame's row."""
+    from analysis import agglomerates
+    rows, dists, _, _ = agglomerates.analyse(
         os.path.join(out, "valve.dump"),
         agglomerates.default_cutoff(agglomerates.rstar_from_json(meta)),
         polygons=agglomerates.polygons_from_json(meta), dt=rec.get("dt"), quiet=quiet)
     agglomerates.write_series(rows, os.path.join(out, "valve_agglomerates.csv"))
+    agglomerates.write_all_distributions(rows, dists, os.path.join(out, "valve_sizes_all.csv"))
     agglomerates.plot_mean_size(rows, os.path.join(out, "valve_agglomerates.png"),
                                 title=f"sticky particles, eps = {rec.get('eps', float('nan')):g} J")
     return rows[-1]
@@ -182,15 +186,11 @@ def main(argv=None):
     frames = read_dump_frames(os.path.join(a.out, "valve.dump"))
     picks = phase_frames(s, frames)
     plot_velocity(frames, picks, os.path.join(a.out, "valve_velocity.png"))
-    geom = str(rec.get("geom", ""))
-    js = os.path.join(geom, "valve.json")
-    if geom and os.path.isfile(js):
-        import json
-        with open(js) as fh:
-            lay = json.load(fh)["derived"]
+    meta = scene_meta(rec)
+    if meta is not None:
+        lay = meta["derived"]
         figs["n_escaped_max"] = max(escaped_fluid(f, lay["dx"], lay["Lx"]) for f in frames)
-    last = agglomerate_figures(a.out, rec)
-    if last is not None:
+        last = agglomerate_figures(a.out, rec, meta)
         figs.update(agglomerates_final_mean=last["mean_size"],
                     agglomerates_final_largest=last["largest"],
                     agglomerates_final_mean_near=last["mean_near"],

@@ -176,9 +176,10 @@ def _valve_files(c, tmp, tiny_geom):
     if c["valve_edit"] in ("atomic", "dim3"):
         with open(deck) as fh:
             text = fh.read()
-        text = text.replace("atom_style  bond", "atom_style  atomic") if c["valve_edit"] == \
-            "atomic" else text.replace("dimension   2", "dimension   3").replace(
-                "boundary    p f p", "boundary    p f p")
+        if c["valve_edit"] == "atomic":
+            text = text.replace("atom_style  bond", "atom_style  atomic")
+        else:
+            text = text.replace("dimension   2", "dimension   3")
         deck = os.path.join(tmp, "valve_edited.in")
         with open(deck, "w") as fh:
             fh.write(text)

@@ -63,3 +63,13 @@ def plugin_built():
     if shutil.which("lmp") is None:
         pytest.fail("lmp (Debian's lammps package) is not on PATH: run 'make setup'")
     return PLUGIN
+
+
+@pytest.fixture(scope="session")
+def tiny_geometry(tmp_path_factory):
+    """The tiny valve scene (geometry/valve.py --preset tiny), generated once per session into
+    a temporary folder; tests only read it."""
+    out = tmp_path_factory.mktemp("tiny_geometry")
+    subprocess.run([sys.executable, "-m", "geometry.valve", "--preset", "tiny", "--out", str(out),
+                    "--no-png", "--quiet"], cwd=ROOT, check=True, capture_output=True)
+    return out

@@ -1,21 +1,11 @@
 """Every malformed command or file of doc/errors.md stops with its clear error (no crash, no
 NaN, no run that goes on), and doc/errors.md lists every case."""
 import os
-import subprocess
-import sys
 
 import pytest
 
 from bad_input_cases import CASES, run_case
 from conftest import PLUGIN, ROOT
-
-
-@pytest.fixture(scope="module")
-def tiny_geom(tmp_path_factory):
-    out = tmp_path_factory.mktemp("geom")
-    subprocess.run([sys.executable, "-m", "geometry.valve", "--preset", "tiny", "--out", str(out),
-                    "--no-png", "--quiet"], cwd=ROOT, check=True, capture_output=True)
-    return str(out)
 
 
 def test_there_are_at_least_20_cases_with_distinct_ids():
@@ -24,8 +14,8 @@ def test_there_are_at_least_20_cases_with_distinct_ids():
 
 
 @pytest.mark.parametrize("case", CASES, ids=[c["id"] for c in CASES])
-def test_bad_input_gets_its_error(plugin_built, tiny_geom, tmp_path, case):
-    rc, out = run_case(case, str(tmp_path), tiny_geom, plugin=PLUGIN)
+def test_bad_input_gets_its_error(plugin_built, tiny_geometry, tmp_path, case):
+    rc, out = run_case(case, str(tmp_path), tiny_geometry, plugin=PLUGIN)
     assert rc != 0, f"{case['id']} ran through:\n{out[-2000:]}"
     assert "ERROR" in out and case["expect"] in out, out[-3000:]
     assert "Segmentation" not in out and "Signal" not in out

@@ -4,10 +4,9 @@ stops with an error that names the cause and the fix; never a NaN carried on or 
 Two of them are in test_bad_input.py: a time step 2x beyond the springs' limit
 (valve-dt-springs) and beyond the acoustic limit (fix-dt-acoustic), and particles placed on
 top of each other or of a wall (sph-overlap, fsi-overlap)."""
+import json
 import os
 import re
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -21,14 +20,6 @@ from test_restart import FIXES, SETUP
 DECK = os.path.join(ROOT, "inputs", "valve.in")
 
 
-@pytest.fixture(scope="module")
-def tiny(tmp_path_factory):
-    out = tmp_path_factory.mktemp("geom")
-    subprocess.run([sys.executable, "-m", "geometry.valve", "--preset", "tiny", "--out", str(out),
-                    "--no-png", "--quiet"], cwd=ROOT, check=True, capture_output=True)
-    return out
-
-
 def _finite_frames(out):
     frames = read_dump_frames(os.path.join(out, "valve.dump"))
     for _, _, d in frames:
@@ -37,15 +28,15 @@ def _finite_frames(out):
     return frames
 
 
-def test_strongest_stickiness_of_the_paper(plugin_built, tiny, tmp_path):
+def test_strongest_stickiness_of_the_paper(plugin_built, tiny_geometry, tmp_path):
     """eps = 2e-5 J (paper-equivalent, x (dx/1e-4)^2 = 64 at the tiny preset): the sticky
     particles clump within 0.03 s and the run stays stable (fix dmp/sph's checks pass)."""
-    res = run_lmp(DECK, dict(geom=tiny, preset="tiny", time=0.03, eps=2e-5 * 64, out=tmp_path,
+    res = run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.03, eps=2e-5 * 64, out=tmp_path,
                              nframes=3))
     s = summary(res.stdout, "VALVE")
     assert s["atoms"] == 3556 and s["n_outside"] == 0
     frames = _finite_frames(tmp_path)
-    meta = agglomerates.read_valve_json(os.path.join(tiny, "valve.json"))
+    meta = agglomerates.read_valve_json(os.path.join(tiny_geometry, "valve.json"))
     rows, _, _, _ = agglomerates.analyse(
         os.path.join(tmp_path, "valve.dump"),
         agglomerates.default_cutoff(agglomerates.rstar_from_json(meta)))
@@ -53,11 +44,12 @@ def test_strongest_stickiness_of_the_paper(plugin_built, tiny, tmp_path):
     assert len(frames) >= 3
 
 
-def test_five_times_the_papers_force_presses_the_leaflets_together(plugin_built, tiny, tmp_path):
+def test_five_times_the_papers_force_presses_the_leaflets_together(plugin_built, tiny_geometry,
+                                                                   tmp_path):
     """F = 5 x Table 1 (0.32 N/m per tiny-preset particle, 25 x the calibrated default), square
     waveform: section 1 closes valve 1 by reverse pressure until its tips touch (contact
     repulsion at 1 dx); the leaflets never pass through each other, no fluid leaves."""
-    res = run_lmp(DECK, dict(geom=tiny, preset="tiny", time=0.1, period=0.4, F=0.32,
+    res = run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.1, period=0.4, F=0.32,
                              waveform="square", out=tmp_path, nframes=10))
     s = summary(res.stdout, "VALVE")
     assert s["atoms"] == 3556
@@ -72,8 +64,7 @@ def test_five_times_the_papers_force_presses_the_leaflets_together(plugin_built,
     # reaches 32 where section 2 bulges 3.8 mm out, while escaped_fluid stays 0)
     assert all(escaped_fluid(f, dx, 0.1792) == 0 for f in frames)
     # the upper and lower leaflets of each valve (mol 11/12, 21/22) stay apart everywhere
-    import json
-    bodies = json.load(open(os.path.join(tiny, "valve.json")))["bodies"]
+    bodies = json.load(open(os.path.join(tiny_geometry, "valve.json")))["bodies"]
     ids = {name: np.arange(b["ids"][0], b["ids"][1] + 1) for name, b in bodies.items()
            if name.startswith("leaf_")}
     for _, _, d in frames:
@@ -86,11 +77,11 @@ def test_five_times_the_papers_force_presses_the_leaflets_together(plugin_built,
             assert np.all(up[:, 1] > lo[:, 1].min())     # upper leaflet stays above
 
 
-def test_restart_mid_cycle_continues_exactly(plugin_built, tiny, tmp_path):
+def test_restart_mid_cycle_continues_exactly(plugin_built, tiny_geometry, tmp_path):
     """0.006 s straight against 0.003 s, write_restart, read_restart, on to 0.006 s (mid-way
     through the first contraction of a 0.01 s cycle): the same frames, the same contraction
     force at every thermo row, positions and velocities equal to round-off."""
-    base = dict(geom=tiny, preset="tiny", period=0.01, dumpfmt="%.17g")
+    base = dict(geom=tiny_geometry, preset="tiny", period=0.01, dumpfmt="%.17g")
     (tmp_path / "a").mkdir()
     (tmp_path / "b").mkdir()
     run_lmp(DECK, dict(base, time=0.006, nframes=2, out=tmp_path / "a"))
@@ -111,7 +102,7 @@ def test_restart_mid_cycle_continues_exactly(plugin_built, tiny, tmp_path):
         ref = a[-1][2][key]
         scale = scale or np.max(np.abs(ref))
         assert np.max(np.abs(ref - b[-1][2][key])) < tol * scale, key
-        assert not np.array_equal(ref, a[0][2][key]) or key != "vx"   # it did move
+    assert not np.array_equal(a[-1][2]["vx"], a[0][2]["vx"])        # the flow did move
     sa, sb = read_series(str(tmp_path / "a")), read_series(str(tmp_path / "b"))
     # the continued piece writes its rows at the straight run's interval (nsteps/200 of the
     # same total): at the times both have, the contraction force is the same, so the clock

@@ -1,5 +1,4 @@
 """pair_style dmp/lj42 against LAMMPS's mie/cut 4 2, finite differences, and its guards."""
-import os
 
 import numpy as np
 import pytest

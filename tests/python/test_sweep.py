@@ -125,7 +125,7 @@ def test_claims_on_a_series_with_the_papers_shape():
     factor = 1 - math.exp(-12.5 / 15 * 5)
     assert res["slope"] == pytest.approx(0.8 * factor, rel=1e-3)   # frames 0.125 s apart
     assert res["r2"] == pytest.approx(1.0, abs=1e-12)
-    verdicts = {c: v for c, _, v in sweep_report.claims(res, runs)}
+    verdicts = {c: v for c, _, v in sweep_report.claims(res)}
     assert all(v == "**yes**" for v in verdicts.values()), verdicts
 
 
@@ -136,7 +136,7 @@ def test_claims_fail_where_the_series_does_not_have_them():
     runs = [_run(1e-16, 1.0)] + [_run(e, 2.0 + 0.01 * k, near_far=0.8, shape="linear")
                                  for k, e in enumerate(eps[1:])]
     res = sweep_report.analyse_sweep(runs, t_report=5.0, tol=0.05)
-    verdicts = {c.split(" (")[0]: v for c, _, v in sweep_report.claims(res, runs)}
+    verdicts = {c.split(" (")[0]: v for c, _, v in sweep_report.claims(res)}
     assert verdicts["No agglomeration at small eps"] == "**no**"
     assert verdicts["Mean size levels off in time"] == "**no**"
     assert verdicts["Larger agglomerates near the leaflets"] == "**no**"

@@ -1,7 +1,5 @@
 """inputs/valve.in on the tiny preset: a short run of the whole scene, and MPI agreement."""
 import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -12,14 +10,6 @@ from analysis.valve_plots import flow_figures, read_series
 from conftest import ROOT, run_lmp
 
 DECK = os.path.join(ROOT, "inputs", "valve.in")
-
-
-@pytest.fixture(scope="module")
-def tiny_geometry(tmp_path_factory):
-    out = tmp_path_factory.mktemp("geom")
-    subprocess.run([sys.executable, "-m", "geometry.valve", "--preset", "tiny", "--out", str(out),
-                    "--no-png"], cwd=ROOT, check=True, capture_output=True)
-    return out
 
 
 def test_one_compressed_cycle(plugin_built, tiny_geometry, tmp_path):
