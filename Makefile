@@ -9,7 +9,7 @@ export OMPI_ALLOW_RUN_AS_ROOT := 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export OMP_NUM_THREADS := 1
 
-.PHONY: all setup build peer test test-unit test-python run run-quick sweep validation bench clean format
+.PHONY: all setup build peer test test-unit test-python run run-quick sweep validation bench bench-valve clean format
 
 all: build
 
@@ -37,9 +37,9 @@ test: test-unit test-python
 
 # The main job: the valve scene (inputs/valve.in, small preset, one
 # contraction cycle of 3 s) on all cores, then its figures (velocity field,
-# leaflet gaps, flow rate, agglomerates). About 25 minutes on 2 cores;
+# leaflet gaps, flow rate, agglomerates). About 14 minutes on 2 cores;
 # RUN_ARGS adds lmp -var options, e.g. RUN_ARGS="-var time 15 -var eps 1e-7".
-# run-quick: the tiny preset, one cycle (7 minutes at the 1-core rate).
+# run-quick: the tiny preset, one cycle (about 3 minutes at the 1-core rate).
 RUN_ARGS ?=
 run: build
 	@mkdir -p $(RESULTS)/valve
@@ -56,11 +56,13 @@ run-quick: build
 # The reduced reproduction of the paper's eps sweep (doc/sweep.md): tiny
 # preset, 5 s (1.7 cycles) per eps, 8 eps values two at a time: ~50 minutes
 # on 2 cores; resumable (finished runs are kept). Figures 3-6 and report.md
-# in results/sweep. SWEEP_ARGS adds options of analysis.sweep.
+# in results/sweep. SWEEP_ARGS adds options of analysis.sweep. It runs Verlet
+# (respa=1), as the sweep of doc/sweep.md was measured; SWEEP_ARGS="--var respa=4"
+# takes the deck's faster default (doc/performance.md).
 SWEEP_ARGS ?=
 sweep: build
 	$(PY) -m analysis.sweep --out $(RESULTS)/sweep --preset tiny --time 5 --nframes 40 \
-	    --jobs $(NPROC) $(SWEEP_ARGS)
+	    --jobs $(NPROC) --var respa=1 $(SWEEP_ARGS)
 
 # The validation profile plot (the first main job): Poiseuille start-up at
 # three resolutions against the series solution.
@@ -76,6 +78,13 @@ validation: build
 
 bench: build peer
 	$(PY) bench/sph_throughput.py --out $(RESULTS)/bench
+	$(PY) bench/valve_speed_error.py --out $(RESULTS)/bench-valve
+	$(PY) bench/valve_scaling.py --out $(RESULTS)/bench-scaling
+
+# speed against error and scaling of the valve only (~25 min on 2 cores)
+bench-valve: build
+	$(PY) bench/valve_speed_error.py --out $(RESULTS)/bench-valve
+	$(PY) bench/valve_scaling.py --out $(RESULTS)/bench-scaling
 
 format:
 	clang-format -i src-plugin/*.cpp src-plugin/*.h tests/unit/*.cpp

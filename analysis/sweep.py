@@ -123,7 +123,7 @@ class Run:
                "-var", "eps", repr(self.eps_run), "-var", "time", repr(args.time),
                "-var", "period", repr(args.period), "-var", "nframes", str(args.nframes),
                "-var", "out", self.folder]
-        for k, v in args.var:
+        for k, v in dict(args.var).items():    # the last --var of a name wins
             cmd += ["-var", k, v]
         if args.np > 1:
             cmd = args.mpirun.split() + ["-np", str(args.np)] + cmd

@@ -25,8 +25,11 @@
 #include "error.h"
 #include "group.h"
 #include "math_const.h"
+#include "respa.h"
 #include "update.h"
+#include "utils.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -58,8 +61,10 @@ FixDMPContract::FixDMPContract(LAMMPS *lmp, int narg, char **arg) :
                  6 + 2 * s, arg[5 + 2 * s]);
     sec_group[s] = group->find(arg[6 + 2 * s]);
     if (sec_group[s] < 0)
-      error->all(FLERR, "fix {} dmp/contract: {} group '{}' does not exist; define it with the "
-                 "group command first", id, key, arg[6 + 2 * s]);
+      error->all(FLERR,
+                 "fix {} dmp/contract: {} group '{}' does not exist; define it with the "
+                 "group command first",
+                 id, key, arg[6 + 2 * s]);
     sec_bit[s] = group->bitmask[sec_group[s]];
   }
 
@@ -87,8 +92,8 @@ FixDMPContract::FixDMPContract(LAMMPS *lmp, int narg, char **arg) :
       else if (strcmp(val, "total") == 0)
         distribute = TOTAL;
       else
-        error->all(FLERR, "fix {} dmp/contract: distribute '{}' is not 'peratom' or 'total'",
-                   id, val);
+        error->all(FLERR, "fix {} dmp/contract: distribute '{}' is not 'peratom' or 'total'", id,
+                   val);
     } else if (strcmp(key, "start") == 0) {
       tstart = utils::numeric(FLERR, val, false, lmp);
     } else
@@ -99,8 +104,8 @@ FixDMPContract::FixDMPContract(LAMMPS *lmp, int narg, char **arg) :
     iarg += 2;
   }
 
-  scalar_flag = 1;    // total force magnitude applied this step
-  vector_flag = 1;    // force per atom on section 1 and section 2
+  scalar_flag = 1; // total force magnitude applied this step
+  vector_flag = 1; // force per atom on section 1 and section 2
   size_vector = 2;
   global_freq = 1;
   extscalar = 1;
@@ -110,11 +115,13 @@ FixDMPContract::FixDMPContract(LAMMPS *lmp, int narg, char **arg) :
   restart_global = 1;
   time_offset = 0.0;
   restored_time = -1.0;
+  ilevel_respa = 0;
+  respa_level_support = 1; // fix_modify respa N moves the force to level N
 }
 
 int FixDMPContract::setmask()
 {
-  return POST_FORCE;
+  return POST_FORCE | POST_FORCE_RESPA;
 }
 
 void FixDMPContract::init()
@@ -127,8 +134,17 @@ void FixDMPContract::init()
       if ((atom->mask[i] & bits) == bits) mine++;
     MPI_Allreduce(&mine, &sec_count[s], 1, MPI_LMP_BIGINT, MPI_SUM, world);
     if (sec_count[s] == 0)
-      error->all(FLERR, "fix {} dmp/contract: section {} group '{}' has no atoms in the fix "
-                 "group '{}'", id, s + 1, group->names[sec_group[s]], group->names[igroup]);
+      error->all(FLERR,
+                 "fix {} dmp/contract: section {} group '{}' has no atoms in the fix "
+                 "group '{}'",
+                 id, s + 1, group->names[sec_group[s]], group->names[igroup]);
+  }
+
+  // run_style respa: the contraction changes over a cycle, not a sub-step, so it belongs
+  // with the pair forces on the outermost level unless fix_modify respa says otherwise
+  if (utils::strmatch(update->integrate_style, "^respa")) {
+    const int outer = dynamic_cast<Respa *>(update->integrate)->nlevels - 1;
+    ilevel_respa = (respa_level >= 0) ? std::min(respa_level, outer) : outer;
   }
 }
 
@@ -140,7 +156,19 @@ void FixDMPContract::setup(int vflag)
     time_offset = restored_time - current_time();
     restored_time = -1.0;
   }
-  post_force(vflag);
+  if (utils::strmatch(update->integrate_style, "^verlet")) {
+    post_force(vflag);
+  } else {
+    auto *respa = dynamic_cast<Respa *>(update->integrate);
+    respa->copy_flevel_f(ilevel_respa);
+    post_force_respa(vflag, ilevel_respa, 0);
+    respa->copy_f_flevel(ilevel_respa);
+  }
+}
+
+void FixDMPContract::post_force_respa(int vflag, int ilevel, int /*iloop*/)
+{
+  if (ilevel == ilevel_respa) post_force(vflag);
 }
 
 void FixDMPContract::write_restart(FILE *fp)
@@ -155,7 +183,7 @@ void FixDMPContract::write_restart(FILE *fp)
 
 void FixDMPContract::restart(char *buf)
 {
-  restored_time = ((const double *) buf)[0];
+  restored_time = ((const double *)buf)[0];
 }
 
 /* ----------------------------------------------------------------------
@@ -171,7 +199,7 @@ double FixDMPContract::current_time() const
 double FixDMPContract::section_force(int s, double t) const
 {
   if (t < tstart) return 0.0;
-  const double phase = std::fmod(t - tstart, period) / period;    // in [0, 1)
+  const double phase = std::fmod(t - tstart, period) / period; // in [0, 1)
   const int active = (phase < 0.5) ? 0 : 1;
   if (active != s) return 0.0;
   double f = fmag;
@@ -179,7 +207,7 @@ double FixDMPContract::section_force(int s, double t) const
     const double sn = std::sin(2.0 * MathConst::MY_PI * phase);
     f *= sn * sn;
   }
-  if (distribute == TOTAL) f /= (double) sec_count[s];
+  if (distribute == TOTAL) f /= (double)sec_count[s];
   return f;
 }
 

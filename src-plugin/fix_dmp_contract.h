@@ -12,10 +12,10 @@ FixStyle(dmp/contract,FixDMPContract);
 // clang-format on
 #else
 
-#ifndef DMP_FIX_DMP_CONTRACT_H
-#define DMP_FIX_DMP_CONTRACT_H
+#  ifndef DMP_FIX_DMP_CONTRACT_H
+#    define DMP_FIX_DMP_CONTRACT_H
 
-#include "fix.h"
+#    include "fix.h"
 
 namespace LAMMPS_NS {
 
@@ -27,6 +27,7 @@ class FixDMPContract : public Fix {
   void init() override;
   void setup(int) override;
   void post_force(int) override;
+  void post_force_respa(int, int, int) override;
   double compute_scalar() override;
   double compute_vector(int) override;
   void write_restart(FILE *) override;
@@ -36,21 +37,22 @@ class FixDMPContract : public Fix {
   double section_force(int s, double t) const;
 
  protected:
-  double fmag;         // F: force per atom, or per section with 'distribute total'
-  double axis;         // the channel axis, y = axis
-  double period;       // one cycle: section 1 for the first half, section 2 for the second
-  double tstart;       // contraction begins at this simulation time
-  int waveform;        // SQUARE or SMOOTH
-  int distribute;      // PERATOM or TOTAL
+  double fmag;    // F: force per atom, or per section with 'distribute total'
+  double axis;    // the channel axis, y = axis
+  double period;  // one cycle: section 1 for the first half, section 2 for the second
+  double tstart;  // contraction begins at this simulation time
+  int waveform;   // SQUARE or SMOOTH
+  int distribute; // PERATOM or TOTAL
   int sec_group[2], sec_bit[2];
   bigint sec_count[2];
   double applied[2];    // force per atom applied this step, for thermo output
-  double time_offset;      // restarted runs: saved time - LAMMPS's time at the restart
-  double restored_time;    // time from a restart file, until the first setup uses it
+  double time_offset;   // restarted runs: saved time - LAMMPS's time at the restart
+  double restored_time; // time from a restart file, until the first setup uses it
+  int ilevel_respa;     // run_style respa: the level the force is added at (outermost)
   double current_time() const;
 };
 
-}    // namespace LAMMPS_NS
+} // namespace LAMMPS_NS
 
-#endif
+#  endif
 #endif

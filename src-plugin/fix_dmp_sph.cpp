@@ -32,6 +32,7 @@
 #include "group.h"
 #include "memory.h"
 #include "pair.h"
+#include "respa.h"
 #include "update.h"
 #include "utils.h"
 
@@ -58,7 +59,7 @@ FixDMPSPH::FixDMPSPH(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), stationary(0), vest_mode(VEST_INIT), vest_ready(0),
     density(DENSITY_PREDICT), check_every(100), maxdev(0.5), dtlimit(DTLIMIT_ERROR),
     drho_old(nullptr), dtv(0.0), dtf(0.0), pair_rho0(nullptr), h_crit(0.0), c_crit(0.0),
-    dt_warned(0)
+    dt_warned(0), nlevels_respa(0), step_respa(nullptr)
 {
   int iarg = 3;
   while (iarg < narg) {
@@ -159,6 +160,9 @@ int FixDMPSPH::setmask()
   mask |= INITIAL_INTEGRATE;
   mask |= FINAL_INTEGRATE;
   mask |= PRE_FORCE; // for setup_pre_force only; pre_force() is the empty default
+  mask |= INITIAL_INTEGRATE_RESPA;
+  mask |= FINAL_INTEGRATE_RESPA;
+  mask |= PRE_FORCE_RESPA; // for setup_pre_force_respa only
   if (check_every > 0) mask |= END_OF_STEP;
   return mask;
 }
@@ -170,6 +174,13 @@ void FixDMPSPH::init()
   state = DMP::find_sph_state(lmp, "fix dmp/sph");
   DMP::check_masses(lmp, "fix dmp/sph");
   reset_dt();
+  nlevels_respa = 0;
+  step_respa = nullptr;
+  if (utils::strmatch(update->integrate_style, "^respa")) {
+    auto *respa = dynamic_cast<Respa *>(update->integrate);
+    nlevels_respa = respa->nlevels;
+    step_respa = respa->step;
+  }
   find_pair_limits();
   check_timestep(0.0);
 }
@@ -347,44 +358,63 @@ void FixDMPSPH::setup_pre_force(int /*vflag*/)
 
 void FixDMPSPH::initial_integrate(int /*vflag*/)
 {
-  double *rho = DMP::state_rho(atom, state);
-  const double *drho = DMP::state_drho(atom, state);
-  const int *mask = atom->mask;
-  int nlocal = atom->nlocal;
-  if (igroup == atom->firstgroup) nlocal = atom->nfirst;
-
-  // density: predicted to t+dt, or LAMMPS's half step
-  const double dtrho = (density == DENSITY_PREDICT) ? dtv : dtf;
-  for (int i = 0; i < nlocal; i++)
-    if (mask[i] & groupbit) {
-      drho_old[i] = drho[i];
-      rho[i] += dtrho * drho[i];
-    }
-  if (stationary) return;
-
-  double **x = atom->x;
-  double **v = atom->v;
-  double **f = atom->f;
-  double **vest = DMP::state_vest(atom, state);
-  const double *rmass = atom->rmass;
-  const double *mass = atom->mass;
-  const int *type = atom->type;
-  const int dim = domain->dimension;
-
-  for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
-    const double dtfm = dtf / (rmass ? rmass[i] : mass[type[i]]);
-    for (int d = 0; d < dim; d++) {
-      vest[i][d] = v[i][d] + 2.0 * dtfm * f[i][d];
-      v[i][d] += dtfm * f[i][d];
-      x[i][d] += dtv * v[i][d];
-    }
-  }
+  density_begin(dtv);
+  if (!stationary) kick<VEST_SET>(dtf, dtv);
 }
 
-/* ---------------------------------------------------------------------- */
-
 void FixDMPSPH::final_integrate()
+{
+  density_end(dtv);
+  if (!stationary) kick<VEST_NONE>(dtf, 0.0);
+}
+
+/* ----------------------------------------------------------------------
+   run_style respa: the pair styles (SPH, FSI, LJ 4-2) on the outermost
+   level, the springs on the inner ones. Density and vest follow the
+   outer step; velocities take every level's kicks and positions drift
+   with the innermost step. vest = v + dt f_outer/m at the outer start
+   then takes the inner kicks as v does, so when the pairs are computed
+   it is the velocity after the inner sub-steps plus the outer half kick
+   still to come: with one sub-step it is the Verlet vest exactly.
+------------------------------------------------------------------------- */
+
+void FixDMPSPH::setup_pre_force_respa(int vflag, int ilevel)
+{
+  // once, before the outer level's setup force call (the pairs read vest there)
+  if (ilevel == nlevels_respa - 1) setup_pre_force(vflag);
+}
+
+void FixDMPSPH::initial_integrate_respa(int /*vflag*/, int ilevel, int /*iloop*/)
+{
+  const int outer = nlevels_respa - 1;
+  if (ilevel == outer) density_begin(step_respa[outer]);
+  if (stationary) return;
+  const double dthalf = 0.5 * step_respa[ilevel] * force->ftm2v;
+  const double dtdrift = (ilevel == 0) ? step_respa[0] : 0.0;
+  if (ilevel == outer)
+    kick<VEST_SET>(dthalf, dtdrift);
+  else
+    kick<VEST_ADD>(dthalf, dtdrift);
+}
+
+void FixDMPSPH::final_integrate_respa(int ilevel, int /*iloop*/)
+{
+  const int outer = nlevels_respa - 1;
+  if (ilevel == outer) density_end(step_respa[outer]);
+  if (stationary) return;
+  const double dthalf = 0.5 * step_respa[ilevel] * force->ftm2v;
+  if (ilevel == outer)
+    kick<VEST_NONE>(dthalf, 0.0);
+  else
+    kick<VEST_ADD>(dthalf, 0.0);
+}
+
+/* ----------------------------------------------------------------------
+   density over one (outer) step dt: begin stores drho(t) and predicts
+   rho(t+dt) (or takes LAMMPS's half step); end corrects with drho(t+dt)
+------------------------------------------------------------------------- */
+
+void FixDMPSPH::density_begin(double dt)
 {
   double *rho = DMP::state_rho(atom, state);
   const double *drho = DMP::state_drho(atom, state);
@@ -392,25 +422,61 @@ void FixDMPSPH::final_integrate()
   int nlocal = atom->nlocal;
   if (igroup == atom->firstgroup) nlocal = atom->nfirst;
 
+  const double dtrho = (density == DENSITY_PREDICT) ? dt : 0.5 * dt;
+  for (int i = 0; i < nlocal; i++)
+    if (mask[i] & groupbit) {
+      drho_old[i] = drho[i];
+      rho[i] += dtrho * drho[i];
+    }
+}
+
+void FixDMPSPH::density_end(double dt)
+{
+  double *rho = DMP::state_rho(atom, state);
+  const double *drho = DMP::state_drho(atom, state);
+  const int *mask = atom->mask;
+  int nlocal = atom->nlocal;
+  if (igroup == atom->firstgroup) nlocal = atom->nfirst;
+
+  const double half = 0.5 * dt;
   if (density == DENSITY_PREDICT) {
     for (int i = 0; i < nlocal; i++)
-      if (mask[i] & groupbit) rho[i] += dtf * (drho[i] - drho_old[i]);
+      if (mask[i] & groupbit) rho[i] += half * (drho[i] - drho_old[i]);
   } else {
     for (int i = 0; i < nlocal; i++)
-      if (mask[i] & groupbit) rho[i] += dtf * drho[i];
+      if (mask[i] & groupbit) rho[i] += half * drho[i];
   }
-  if (stationary) return;
+}
 
+/* ----------------------------------------------------------------------
+   v += dthalf f/m, then x += dtdrift v (dtdrift 0: no drift); vest is set
+   to v + 2 dthalf f/m (the velocity at the end of the step), given the
+   same kick, or left alone
+------------------------------------------------------------------------- */
+
+template <int VEST> void FixDMPSPH::kick(double dthalf, double dtdrift)
+{
+  double **x = atom->x;
   double **v = atom->v;
   double **f = atom->f;
+  double **vest = DMP::state_vest(atom, state);
   const double *rmass = atom->rmass;
   const double *mass = atom->mass;
   const int *type = atom->type;
+  const int *mask = atom->mask;
   const int dim = domain->dimension;
+  int nlocal = atom->nlocal;
+  if (igroup == atom->firstgroup) nlocal = atom->nfirst;
+
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    const double dtfm = dtf / (rmass ? rmass[i] : mass[type[i]]);
-    for (int d = 0; d < dim; d++) v[i][d] += dtfm * f[i][d];
+    const double dtfm = dthalf / (rmass ? rmass[i] : mass[type[i]]);
+    for (int d = 0; d < dim; d++) {
+      if (VEST == VEST_SET) vest[i][d] = v[i][d] + 2.0 * dtfm * f[i][d];
+      if (VEST == VEST_ADD) vest[i][d] += dtfm * f[i][d];
+      v[i][d] += dtfm * f[i][d];
+      if (dtdrift != 0.0) x[i][d] += dtdrift * v[i][d];
+    }
   }
 }
 

@@ -30,6 +30,9 @@ class FixDMPSPH : public Fix {
   void setup_pre_force(int) override;
   void initial_integrate(int) override;
   void final_integrate() override;
+  void setup_pre_force_respa(int, int) override;
+  void initial_integrate_respa(int, int, int) override;
+  void final_integrate_respa(int, int) override;
   void end_of_step() override;
   void reset_dt() override;
   void write_restart(FILE *) override;
@@ -56,6 +59,13 @@ class FixDMPSPH : public Fix {
   double *pair_rho0;     // rest density per type of pair dmp/sph (nullptr: none)
   double h_crit, c_crit; // h and c0 of the dmp/sph pair with the smallest h/c0
   int dt_warned;
+  int nlevels_respa;  // run_style respa levels (0: verlet)
+  double *step_respa; // time step of each respa level
+
+  enum { VEST_SET, VEST_ADD, VEST_NONE }; // what a velocity kick does to vest
+  void density_begin(double dt);
+  void density_end(double dt);
+  template <int VEST> void kick(double dthalf, double dtdrift);
 
   int keyword_choice(int narg, char **arg, int iarg, std::initializer_list<const char *> names);
   void find_pair_limits();

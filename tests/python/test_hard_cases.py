@@ -92,16 +92,18 @@ def test_restart_mid_cycle_continues_exactly(plugin_built, tiny_geometry, tmp_pa
     a = read_dump_frames(tmp_path / "a" / "valve.dump")
     b = read_dump_frames(tmp_path / "b" / "valve.dump")
     assert [f[0] for f in a] == [f[0] for f in b]     # the same frames, appended
-    # within round-off: the continued run builds its neighbour lists afresh at the restart
-    # step, so its pair sums run in another order (LAMMPS's own restart behaviour); after
-    # 447 more steps that leaves ~3e-9 dx in positions and ~1e-7 of the largest speed in
-    # velocities (measured), far below anything physical
+    # not bit for bit, as LAMMPS restarts go: the continued run builds its neighbour lists
+    # afresh (its pair sums run in another order), and its set-up forces see the solids'
+    # end-of-step velocity where the straight run's saw the half-kicked one (the viscous
+    # coupling and fix viscous depend on it). After 223 more steps of the default respa 4
+    # that leaves 2e-7 dx in positions and 5e-6 of the largest speed in velocities (measured;
+    # Verlet: 3e-9 dx and 1e-7), far below anything physical
     dx = 8e-4
-    for key, scale, tol in (("x", dx, 1e-7), ("y", dx, 1e-7), ("vx", None, 1e-5),
-                            ("vy", None, 1e-5)):
+    for key, scale, tol in (("x", dx, 2e-6), ("y", dx, 2e-6), ("vx", None, 5e-5),
+                            ("vy", None, 5e-5)):
         ref = a[-1][2][key]
         scale = scale or np.max(np.abs(ref))
-        assert np.max(np.abs(ref - b[-1][2][key])) < tol * scale, key
+        assert np.max(np.abs(ref - b[-1][2][key])) < tol * scale, (key, np.max(np.abs(ref - b[-1][2][key])) / scale)
     assert not np.array_equal(a[-1][2]["vx"], a[0][2]["vx"])        # the flow did move
     sa, sb = read_series(str(tmp_path / "a")), read_series(str(tmp_path / "b"))
     # the continued piece writes its rows at the straight run's interval (nsteps/200 of the
@@ -109,7 +111,8 @@ def test_restart_mid_cycle_continues_exactly(plugin_built, tiny_geometry, tmp_pa
     # came back with the restart
     common, ia, ib = np.intersect1d(sa["time"], sb["time"], return_indices=True)
     later = common > 0.0031
-    assert np.count_nonzero(later) > 90
+    # every row of the straight run after the restart has its twin in the continued piece
+    assert np.count_nonzero(later) == np.count_nonzero(sa["time"] > 0.0031) > 50
     np.testing.assert_array_equal(sa["F1"][ia][later], sb["F1"][ib][later])
     assert sa["F1"].max() > 0
 

@@ -67,3 +67,14 @@ def test_same_run_on_1_and_2_ranks(plugin_built, tiny_geometry, tmp_path):
     for key in ("x", "y", "vx", "vy"):
         scale = np.max(np.abs(a[key]))
         assert np.max(np.abs(a[key] - b[key])) < 1e-9 * scale, key
+
+
+def test_dumps_end_at_the_last_step(plugin_built, tiny_geometry, tmp_path):
+    """596 Verlet steps in 3 frames of 199: the frames are 0, 199, 398 and the last step 596 (written
+    after the run), in both dumps, so "the agglomerates at the end" are at the end."""
+    run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.002, out=tmp_path, nframes=3,
+                       respa=1))
+    for name in ("valve.dump", "valve_sph.dump"):
+        frames = read_dump_frames(tmp_path / name)
+        assert [f[0] for f in frames] == [0, 199, 398, 596], name
+        assert len(frames[-1][2]["id"]) == 3556

@@ -1,0 +1,328 @@
+#!/usr/bin/python3
+"""Profile and MPI scaling of the valve deck at the paper's resolution (inputs/valve.in).
+
+Part 1, profile (paper preset, 168,880 particles, one rank): the LAMMPS timing breakdown
+of the scene as shipped (4 spring sub-steps per step), with Verlet (-var respa 1, the
+paper's scheme), with 6 sub-steps, and with the "only what the scene needs" change undone
+(-var exclude no: pair work between the fixed wall and the anchors, which never move); a
+per-function profile (perf) of Verlet and of the shipped deck shows which style the time
+goes to.
+
+Part 2, strong scaling: the paper preset on 1 and 2 ranks (this machine's cores) and on 4
+ranks oversubscribed, with the domains as LAMMPS cuts them and with 'balance shift x'
+(-var balance static); efficiency = t(1) / (n t(n)), with n the cores in use.
+
+Part 3, weak scaling: the same valve at a spacing that keeps the particles per rank fixed
+(dx = 4e-4 m on 1 rank, 4e-4/sqrt(2) on 2, 2e-4 on 4 oversubscribed), time per
+particle-step against one rank.
+
+Part 4, a projection of the paper's 15 s run on a cluster node from the measured
+throughput and efficiencies.
+
+    /usr/bin/python3 bench/valve_scaling.py --out results/bench-scaling      # ~8 min on 2 cores
+    /usr/bin/python3 bench/valve_scaling.py --out /tmp/vsc --quick           # tiny preset, ~1 min
+
+Writes into --out: runs.csv (every run: ms/step, particle-steps/s, the timing breakdown and
+its spread over ranks), profile.txt (perf), scaling.md (the tables), scaling.png, logs/; the
+last stdout line is key=value pairs.
+"""
+import argparse
+import csv
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+sys.path.insert(0, os.path.join(ROOT, "bench"))
+
+from analysis.sweep import ensure_geometry, env_for_mpi  # noqa: E402
+from sph_throughput import parse_log                     # noqa: E402
+from valve_speed_error import DEFAULTS, read_params, spring_step  # noqa: E402
+
+SECTIONS = ("Pair", "Bond", "Neigh", "Comm", "Output", "Modify", "Other")
+CORES = os.cpu_count() or 1
+PAPER_TIME = 15.0
+
+
+def log(msg=""):
+    print(msg, flush=True)
+
+
+def spread(path):
+    """min/avg/max over ranks of each section of the last run's MPI task timing breakdown."""
+    out = {}
+    with open(path, errors="replace") as fh:
+        for line in fh:
+            parts = [p.strip() for p in line.split("|")]
+            if len(parts) == 6 and parts[0] in SECTIONS:
+                try:
+                    out[parts[0].lower()] = tuple(float(p) for p in parts[1:4])
+                except ValueError:
+                    pass
+    return out
+
+
+def run_valve(args, name, geom, nprocs, steps, extra=None, perf=None):
+    """inputs/valve.in for a given number of steps -> a row of runs.csv."""
+    p = read_params(geom)
+    respa = int((extra or {}).get("respa", DEFAULTS["respa"]))
+    dt = min(respa * spring_step(p), 0.1 * p["h"] / p["c0"])
+    folder = os.path.join(args.out, "logs", name)
+    os.makedirs(folder, exist_ok=True)
+    logf = os.path.join(folder, "log.lammps")
+    # one thermo row and one frame at the end: a short run would otherwise spend a long run's
+    # 200 rows of output on a few hundred steps
+    v = dict(dmp_root=ROOT, geom=geom, preset="custom", time=repr(steps * dt * (1 - 1e-9)),
+             out=folder, nframes=1, nrows=1, dt=repr(dt), **(extra or {}))
+    cmd = [args.lmp, "-in", os.path.join(ROOT, "inputs", "valve.in"), "-log", logf,
+           "-screen", "none"]
+    for k, val in v.items():
+        cmd += ["-var", k, str(val)]
+    if perf:
+        cmd = ["perf", "record", "--all-user", "-F", "499", "-o", perf, "--"] + cmd
+    if nprocs > 1:
+        cmd = ["mpirun", "--oversubscribe", "-np", str(nprocs)] + cmd
+    t0 = time.time()
+    res = subprocess.run(cmd, cwd=ROOT, env=env_for_mpi(), capture_output=True, text=True)
+    if res.returncode != 0:
+        tail = open(logf).read()[-1500:] if os.path.isfile(logf) else res.stderr[-1500:]
+        raise RuntimeError(f"{name} failed (rc {res.returncode}):\n{tail}")
+    run = parse_log(logf)[-1]
+    sp = spread(logf)
+    # the time steps without the one frame written at the end (LAMMPS's Output section)
+    loop = run["loop"] - run.get("t_output", 0.0)
+    row = dict(name=name, nprocs=nprocs, cores=min(nprocs, CORES), atoms=run["atoms"],
+               steps=run["steps"], dt=dt, respa=respa, loop=loop, loop_with_output=run["loop"],
+               ms_per_step=1e3 * loop / run["steps"],
+               mps=run["atoms"] * run["steps"] / loop / 1e6,
+               s_per_sim_s=loop / (run["steps"] * dt), wall=time.time() - t0,
+               neigh_builds=run.get("neigh_builds"))
+    for sec in SECTIONS:
+        # parse_log knows the sections of a bond-free deck; Bond comes from the breakdown here
+        row[f"pct_{sec.lower()}"] = run.get(f"pct_{sec.lower()}")
+        if row[f"pct_{sec.lower()}"] is None and sec.lower() in sp:
+            row[f"pct_{sec.lower()}"] = round(100.0 * sp[sec.lower()][1] / run["loop"], 2)
+        if sec.lower() in sp:
+            lo, avg, hi = sp[sec.lower()]
+            row[f"{sec.lower()}_max_over_avg"] = hi / avg if avg > 0 else None
+    log(f"[scaling] {name}: {nprocs} rank(s), {row['atoms']} atoms, {row['ms_per_step']:.2f} ms/step, "
+        f"{row['mps']:.2f} M particle-steps/s, pair {row['pct_pair']}%, comm {row['pct_comm']}%")
+    return row
+
+
+def perf_report(data, limit=1.0):
+    rep = subprocess.run(["perf", "report", "-i", data, "--stdio", "--no-children",
+                          "--sort", "symbol", "--percent-limit", str(limit)],
+                         capture_output=True, text=True)
+    rows = []
+    for line in rep.stdout.splitlines():
+        m = re.match(r"\s*([0-9.]+)%\s+\[[.k]\]\s+(.*?)\s*$", line)
+        if m:
+            # perf pads the symbol column and ends it with the (empty) source columns " - -"
+            rows.append((float(m.group(1)), re.sub(r"\s+-\s+-\s*$", "", m.group(2))))
+    return rows
+
+
+STYLE_OF = [("PairDMPSPH", "pair dmp/sph"), ("PairDMPFSI", "pair dmp/fsi"),
+            ("PairDMPLJ42", "pair dmp/lj42"), ("PairHybrid", "pair hybrid/overlay"),
+            ("WallMirror", "dmp/sph mirror walls"), ("BondHarmonic", "bond harmonic"),
+            ("NPair", "neighbour lists"), ("NStencil", "neighbour lists"),
+            ("NBin", "neighbour lists"), ("Neighbor", "neighbour lists"),
+            ("FixDMPSPH", "fix dmp/sph"), ("FixDMPContract", "fix dmp/contract"),
+            ("FixViscous", "fix viscous"), ("FixNVE", "fix nve"), ("FixEnforce2D", "fix enforce2d"),
+            ("FixRespa", "run_style respa"), ("Respa", "run_style respa"),
+            ("Comm", "communication"), ("AtomVec", "communication"),
+            ("Compute", "computes (thermo, print)"), ("Variable", "computes (thermo, print)"),
+            ("Dump", "output")]
+
+
+def by_style(symbols):
+    """perf's self time per symbol, summed per LAMMPS style (first matching class name)."""
+    out = {}
+    for pct, sym in symbols:
+        style = next((s for key, s in STYLE_OF if key in sym), "other")
+        out[style] = out.get(style, 0.0) + pct
+    return dict(sorted(out.items(), key=lambda kv: -kv[1]))
+
+
+def write_csv(path, rows):
+    keys = []
+    for r in rows:
+        keys += [k for k in r if k not in keys]
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=keys)
+        w.writeheader()
+        w.writerows(rows)
+
+
+def fmt(v, spec=".3g"):
+    return "" if v is None else format(v, spec)
+
+
+def table(rows, cols, heads):
+    out = ["| " + " | ".join(heads) + " |", "|" + "---|" * len(heads)]
+    for r in rows:
+        out.append("| " + " | ".join(c(r) if callable(c) else str(r.get(c, "")) for c in cols) + " |")
+    return "\n".join(out)
+
+
+def plot(path, strong, weak):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for lbl, rows in strong.items():
+        axes[0].plot([r["nprocs"] for r in rows], [r["eff"] for r in rows], "o-", label=lbl)
+    axes[0].set_xlabel("MPI ranks (2 cores: 4 ranks oversubscribed)")
+    axes[0].set_ylabel("strong-scaling efficiency t1 / (cores tn)")
+    axes[0].set_title("paper preset, 168,880 particles")
+    axes[0].legend(fontsize=8)
+    axes[1].plot([r["nprocs"] for r in weak], [r["eff"] for r in weak], "s-")
+    axes[1].set_xlabel("MPI ranks (particles per rank fixed)")
+    axes[1].set_ylabel("weak-scaling efficiency")
+    axes[1].set_title("valve at dx = 4e-4 / sqrt(ranks)")
+    for ax in axes:
+        ax.set_ylim(0, 1.1)
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def parse_args(argv):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--lmp", default="lmp")
+    ap.add_argument("--steps", type=int, default=400, help="steps per paper-preset run [400]")
+    ap.add_argument("--node-cores", type=int, default=64,
+                    help="cores of the cluster node of the projection [64]")
+    ap.add_argument("--perf", choices=("yes", "no"), default="yes")
+    ap.add_argument("--quick", action="store_true", help="tiny preset, 200 steps, no perf")
+    return ap.parse_args(argv)
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    args.out = os.path.abspath(args.out)
+    os.makedirs(args.out, exist_ok=True)
+    preset = "tiny" if args.quick else "paper"
+    steps = 200 if args.quick else args.steps
+    geom = os.path.join(ROOT, "build", "valve", f"{preset}-s1")
+    ensure_geometry(preset, 1, geom)
+    rows = []
+
+    # --- part 1: profile
+    prof = {}
+    for name, extra in (("verlet", {"respa": 1}), ("shipped", {}),
+                        ("exclude-no", {"exclude": "no"}), ("respa6", {"respa": 6})):
+        prof[name] = run_valve(args, f"profile-{name}", geom, 1, steps, extra)
+        prof[name]["variant"] = name
+        rows.append(prof[name])
+    perf_lines = []
+    if args.perf == "yes" and not args.quick and shutil.which("perf"):
+        for name, extra in (("verlet", {"respa": 1}), ("shipped", {})):
+            data = os.path.join(args.out, f"perf_{name}.data")
+            run_valve(args, f"perf-{name}", geom, 1, steps, extra, perf=data)
+            syms = perf_report(data)
+            styles = by_style(syms)
+            perf_lines.append(f"== {name}: self time per style (perf, user space)")
+            perf_lines += [f"{pct:6.2f}%  {st}" for st, pct in styles.items()]
+            perf_lines.append(f"-- {name}: top symbols")
+            perf_lines += [f"{pct:6.2f}%  {sym}" for pct, sym in syms[:15]]
+            prof[name]["perf_styles"] = styles
+            os.remove(data)
+        with open(os.path.join(args.out, "profile.txt"), "w") as fh:
+            fh.write("\n".join(perf_lines) + "\n")
+
+    # --- part 2: strong scaling
+    strong = {"domains as cut": [], "balance shift x": []}
+    base = prof["shipped"]
+    for n in (1, 2, 4):
+        for lbl, extra in (("domains as cut", {}), ("balance shift x", {"balance": "static"})):
+            if n == 1:
+                r = dict(base)
+            else:
+                r = run_valve(args, f"strong-np{n}-{extra.get('balance', 'none')}", geom, n, steps, extra)
+                rows.append(r)
+            r["eff"] = base["loop"] / (min(n, CORES) * r["loop"])
+            r["speedup"] = base["loop"] / r["loop"]
+            strong[lbl].append(r)
+
+    # --- part 3: weak scaling (particles per rank fixed)
+    weak = []
+    for n in (1, 2, 4):
+        dx = 4e-4 / math.sqrt(n)
+        g = os.path.join(ROOT, "build", "valve", f"weak-dx{dx:.3e}")
+        if not os.path.isfile(os.path.join(g, "valve.data")):
+            subprocess.run([sys.executable, "-m", "geometry.valve", "--dx", repr(dx), "--out", g,
+                            "--quiet", "--no-png"], cwd=ROOT, check=True)
+        r = run_valve(args, f"weak-np{n}", g, n, 300 if not args.quick else 100)
+        r["per_rank_atoms"] = r["atoms"] / n
+        # time per particle-step per core in use, against one rank
+        r["ns_per_pstep_core"] = 1e9 * r["loop"] * min(n, CORES) / (r["atoms"] * r["steps"])
+        weak.append(r)
+        rows.append(r)
+    for r in weak:
+        r["eff"] = weak[0]["ns_per_pstep_core"] / r["ns_per_pstep_core"]
+
+    write_csv(os.path.join(args.out, "runs.csv"), rows)
+    plot(os.path.join(args.out, "scaling.png"), strong, weak)
+
+    # --- part 4: projection of the paper run (15 s) on a cluster node
+    p = read_params(geom)
+    e2 = strong["balance shift x"][1]["eff"] if len(strong["balance shift x"]) > 1 else 1.0
+    e_weak4 = weak[-1]["eff"]
+    e_node = min(e2, e_weak4)
+    proj = []
+    for name in ("verlet", "shipped"):
+        r = prof[name]
+        core_s = r["s_per_sim_s"] * PAPER_TIME
+        wall_h = core_s / (args.node_cores * e_node) / 3600
+        proj.append(dict(variant=name, core_hours=core_s / 3600, node_hours=wall_h))
+
+    md = ["## Profile, paper preset, 1 rank", "",
+          table([prof[k] for k in prof],
+                ["variant", lambda r: fmt(r["ms_per_step"], ".2f"), lambda r: fmt(r["s_per_sim_s"], ".0f"),
+                 lambda r: fmt(r["mps"], ".2f"), "pct_pair", "pct_bond", "pct_neigh", "pct_comm",
+                 "pct_modify", "pct_other", lambda r: fmt(base["s_per_sim_s"] / r["s_per_sim_s"], ".2f")],
+                ["variant", "ms/step", "s per sim-s", "M p-steps/s", "Pair %", "Bond %", "Neigh %",
+                 "Comm %", "Modify %", "Other %", "speed vs shipped"]),
+          "", "## Strong scaling, paper preset", ""]
+    for lbl, rs in strong.items():
+        md += [f"{lbl}:", "", table(rs, ["nprocs", lambda r: fmt(r["ms_per_step"], ".2f"),
+                                         lambda r: fmt(r["speedup"], ".2f"), lambda r: fmt(r["eff"], ".2f"),
+                                         "pct_comm", lambda r: fmt(r.get("pair_max_over_avg"), ".3f")],
+                                    ["ranks", "ms/step", "speed-up", "efficiency (per core in use)",
+                                     "Comm %", "Pair max/avg over ranks"]), ""]
+    md += ["## Weak scaling", "",
+           table(weak, ["nprocs", "atoms", lambda r: fmt(r["ns_per_pstep_core"], ".1f"),
+                        lambda r: fmt(r["eff"], ".2f"), "pct_comm"],
+                 ["ranks", "particles", "ns per particle-step per core", "efficiency", "Comm %"]),
+           "", f"## Projection of the paper's 15 s on a {args.node_cores}-core node "
+           f"(efficiency {e_node:.2f}, the lower of 2-rank strong and 4-rank weak)", "",
+           table(proj, ["variant", lambda r: fmt(r["core_hours"], ".0f"), lambda r: fmt(r["node_hours"], ".1f")],
+                 ["variant", "core-hours", "node wall hours"])]
+    text = "\n".join(md) + "\n"
+    with open(os.path.join(args.out, "scaling.md"), "w") as fh:
+        fh.write(text)
+    log(text)
+    if perf_lines:
+        log("\n".join(perf_lines))
+    kv = dict(ms_step_shipped=base["ms_per_step"],
+              speedup_exclude=prof["exclude-no"]["loop"] / base["loop"],
+              respa4_gain=prof["verlet"]["s_per_sim_s"] / base["s_per_sim_s"],
+              respa6_gain=prof["verlet"]["s_per_sim_s"] / prof["respa6"]["s_per_sim_s"],
+              eff_strong2=strong["domains as cut"][1]["eff"],
+              eff_strong2_balanced=strong["balance shift x"][1]["eff"],
+              eff_weak2=weak[1]["eff"], eff_weak4=weak[2]["eff"],
+              node_hours_verlet=proj[0]["node_hours"], node_hours_shipped=proj[1]["node_hours"])
+    log(" ".join(f"{k}={v:.4g}" for k, v in kv.items()))
+
+
+if __name__ == "__main__":
+    main()

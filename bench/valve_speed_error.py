@@ -1,0 +1,445 @@
+#!/usr/bin/python3
+"""Speed against error on the valve scene (inputs/valve.in).
+
+Every setting runs the same short scene: the first half of a compressed contraction
+cycle (period 0.6 s, run 0.3 s: section 1 squeezes, valve 1 closes, valve 2 opens), at
+Table 1's force per wall particle (0.008 N per 1e-4 m of wall) and a strong stickiness
+(eps = 1e-5 J in paper units, scaled to each preset as the sweep does, x (dx/1e-4)^2), so
+all four observables move well beyond the noise. Each setting changes what trades accuracy
+for speed:
+
+  resolution dx    preset tiny (dx = 0.8 mm, 3,556 particles) or small (0.4 mm, 11,796)
+  time step        dt as a multiple of the springs' step dt_sp = 1/sqrt(12 Kb_leaf/m)
+  sound speed c0   -var c0 (10 m/s in the paper)
+  sub-cycling      -var respa N: the springs take N sub-steps of dt/N (run_style respa),
+                   with the sticky 4-2 forces (-var respa_sticky inner) or without (outer)
+  neighbour skin   -var skin (x h)
+
+and is measured against the reference (small preset, Verlet, dt = dt_sp/2, c0 = 10 m/s):
+
+  e_flow   |mean flow rate - ref| / |ref|, the flow through the section between the valves
+  e_vmax   |max fluid speed - ref| / ref
+  e_gap    RMS over time of both leaflet gaps' difference from the reference series,
+           over the reference's largest gap excursion
+  e_agg    |final mean agglomerate size - ref| / ref
+  error    the largest of the four (error_mech: of the first three, the valve mechanics)
+
+Cost is LAMMPS's loop time per simulated second on one core (two runs share the machine's
+two cores at a time, each on one rank). The Pareto front is the set of settings no other
+setting beats in both cost and error, over all settings and per preset (the preset fixes dx;
+the deck's defaults are the other knobs). The default of inputs/valve.in (-var respa, cfl,
+c0, skin as shipped: 4 spring sub-steps per step) is marked "default", the paper's scheme
+(Verlet at the springs' step) "paper".
+A second sticky-particle draw (seed 2) of one setting per preset shows the realisation
+noise: errors below it do not rank settings.
+
+    /usr/bin/python3 bench/valve_speed_error.py --out results/bench-valve        # ~15 min, 2 cores
+    /usr/bin/python3 bench/valve_speed_error.py --out /tmp/vse --quick           # ~1 min
+
+Writes into --out: runs/<setting>/ (each run's folder: log, thermo series, dump),
+speed_error.csv, speed_error.md (the table), speed_error.png; the last stdout line is
+key=value pairs (cost and error of each setting, the speed-up at equal error).
+"""
+import argparse
+import csv
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+sys.path.insert(0, os.path.join(ROOT, "bench"))
+
+from analysis import agglomerates                      # noqa: E402
+from analysis.sweep import ensure_geometry, env_for_mpi  # noqa: E402
+from analysis.valve_plots import read_run_record, read_series  # noqa: E402
+from sph_throughput import parse_log                   # noqa: E402
+
+PERIOD = 0.6
+RUN_TIME = 0.3
+EPS_PAPER = 1e-5
+DX_REF = 1e-4
+F_TABLE1 = 0.008  # N per 1e-4 m of wall
+
+
+def setting(name, preset, dt_sp=1.0, respa=1, c0=None, skin=None, cfl=None, seed=1, role="",
+            sticky="inner"):
+    return dict(name=name, preset=preset, dt_sp=dt_sp, respa=respa, c0=c0, skin=skin, cfl=cfl,
+                seed=seed, role=role, sticky=sticky)
+
+
+# the shipped defaults: keep in step with inputs/valve.in (a test checks it)
+DEFAULTS = dict(respa=4, cfl=0.1, skin=0.2)
+
+SETTINGS = [
+    setting("ref", "small", dt_sp=0.5, role="reference"),
+    setting("s-verlet", "small", role="paper"),
+    setting("s-respa2", "small", dt_sp=2, respa=2),
+    setting("s-respa4", "small", dt_sp=4, respa=4, role="default"),
+    setting("s-respa6", "small", dt_sp=6, respa=6),
+    setting("s-respa4-sticky-outer", "small", dt_sp=4, respa=4, sticky="outer"),
+    setting("s-respa4-seed2", "small", dt_sp=4, respa=4, seed=2, role="noise"),
+    setting("s-respa4-skin0.1", "small", dt_sp=4, respa=4, skin=0.1),
+    setting("s-respa10-c0_5", "small", dt_sp=10, respa=10, c0=5),
+    setting("t-verlet", "tiny", role="paper"),
+    setting("t-verlet-seed2", "tiny", seed=2, role="noise"),
+    setting("t-verlet-dt0.5", "tiny", dt_sp=0.5),
+    setting("t-verlet-c0_20", "tiny", c0=20),
+    setting("t-respa2", "tiny", dt_sp=2, respa=2),
+    setting("t-respa4", "tiny", dt_sp=4, respa=4, role="default"),
+    setting("t-respa6", "tiny", dt_sp=6, respa=6),
+    setting("t-respa4-skin0.1", "tiny", dt_sp=4, respa=4, skin=0.1),
+    setting("t-respa4-skin0.4", "tiny", dt_sp=4, respa=4, skin=0.4),
+    setting("t-respa3-c0_20", "tiny", dt_sp=3, respa=3, c0=20),
+    setting("t-respa10-c0_5", "tiny", dt_sp=10, respa=10, c0=5),
+    setting("t-respa10-cfl0.2", "tiny", dt_sp=10, respa=10, cfl=0.2),
+]
+QUICK = ["t-verlet", "t-respa4", "t-respa6"]
+
+
+def log(msg=""):
+    print(msg, flush=True)
+
+
+def read_params(geom):
+    """valve.params.in's "variable NAME index|equal VALUE" lines -> {NAME: float}."""
+    out = {}
+    with open(os.path.join(geom, "valve.params.in")) as fh:
+        for line in fh:
+            m = re.match(r"variable\s+(\w+)\s+(?:index|equal)\s+(\S+)", line)
+            if m:
+                try:
+                    out[m.group(1)] = float(m.group(2))
+                except ValueError:
+                    pass
+    return out
+
+
+def spring_step(p):
+    return 1.0 / math.sqrt(12.0 * p["Kb_leaf"] / p["mass"])
+
+
+class Job:
+    """One setting: its folder, its lmp command line, its process."""
+
+    def __init__(self, s, args):
+        self.s = s
+        self.geom = os.path.join(ROOT, "build", "valve", f"{s['preset']}-s{s['seed']}")
+        self.folder = os.path.join(args.out, "runs", s["name"])
+        self.proc = None
+        self.t0 = None
+        self.args = args
+
+    def command(self):
+        p = read_params(self.geom)
+        s, dx = self.s, p["dx"]
+        dt = s["dt_sp"] * spring_step(p)
+        c0 = s["c0"] if s["c0"] else p["c0"]
+        cfl = s["cfl"] if s["cfl"] else DEFAULTS["cfl"]
+        # the acoustic limit bounds dt as the deck's automatic choice does
+        dt = min(dt, cfl * p["h"] / c0)
+        deck = os.path.join(self.folder, "valve.in")
+        shutil.copyfile(os.path.join(ROOT, "inputs", "valve.in"), deck)
+        v = dict(dmp_root=ROOT, geom=self.geom, preset=s["preset"], seed=s["seed"],
+                 time=self.args.time, period=PERIOD, F=F_TABLE1 * dx / DX_REF,
+                 eps=EPS_PAPER * (dx / DX_REF) ** 2, out=self.folder, nframes=2,
+                 dt=repr(dt), respa=s["respa"], c0=c0, cfl=cfl,
+                 skin=s["skin"] if s["skin"] else DEFAULTS["skin"], respa_sticky=s["sticky"])
+        cmd = [self.args.lmp, "-in", deck, "-log", os.path.join(self.folder, "log.lammps"),
+               "-screen", "none"]
+        for k, val in v.items():
+            cmd += ["-var", k, str(val)]
+        return cmd
+
+    def start(self):
+        os.makedirs(self.folder, exist_ok=True)
+        self.t0 = time.time()
+        self.proc = subprocess.Popen(self.command(), cwd=ROOT, env=env_for_mpi(),
+                                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+
+    def result(self):
+        """Observables and cost of a finished run."""
+        runs = parse_log(os.path.join(self.folder, "log.lammps"))
+        loop = runs[-1]
+        series = read_series(self.folder)
+        meta = agglomerates.read_valve_json(os.path.join(self.geom, "valve.json"))
+        dt = read_run_record(self.folder)["dt"]
+        rows, _, _, _ = agglomerates.analyse(
+            os.path.join(self.folder, "valve.dump"),
+            agglomerates.default_cutoff(agglomerates.rstar_from_json(meta)), dt=dt, quiet=True)
+        t = series["time"]
+        # the agglomerates are compared at the end of the run, the same time for every setting
+        if abs(rows[-1]["time"] - loop["steps"] * dt) > 0.5 * dt:
+            raise RuntimeError(f"{self.s['name']}: the last frame is at t = {rows[-1]['time']:.6g} s, "
+                               f"not at the run's end {loop['steps'] * dt:.6g} s: rerun it with this "
+                               "inputs/valve.in (it dumps the last step)")
+        return dict(self.s, atoms=loop["atoms"], steps=loop["steps"], loop=loop["loop"],
+                    cost=loop["loop"] / t[-1], pct_pair=loop.get("pct_pair"),
+                    pct_bond=loop.get("pct_bond"), pct_modify=loop.get("pct_modify"),
+                    neigh_builds=loop.get("neigh_builds"),
+                    mean_flow=float(np.trapz(series["Q"], t) / (t[-1] - t[0])),
+                    vmax=float(series["vmax"].max()), agg=float(rows[-1]["mean_size"]),
+                    n_outside=int(series["n_outside"].max()), series=series)
+
+
+def run_all(jobs, njobs):
+    pending, running, done, failed = list(jobs), [], [], []
+    t_start = time.time()
+    while pending or running:
+        while pending and len(running) < njobs:
+            j = pending.pop(0)
+            j.start()
+            running.append(j)
+            log(f"[bench] start {j.s['name']} ({j.s['preset']}, respa {j.s['respa']})")
+        time.sleep(1.0)
+        for j in list(running):
+            rc = j.proc.poll()
+            if rc is None:
+                continue
+            running.remove(j)
+            if rc != 0:
+                err = j.proc.stderr.read()
+                logf = os.path.join(j.folder, "log.lammps")
+                tail = open(logf).read()[-600:] if os.path.isfile(logf) else err[-600:]
+                failed.append((j, tail))
+                log(f"[bench] FAILED {j.s['name']} (rc {rc}): {tail.strip().splitlines()[-1:]}")
+            else:
+                done.append(j)
+                log(f"[bench] done {j.s['name']} in {time.time() - j.t0:.0f} s "
+                    f"({len(done) + len(failed)}/{len(jobs)}, {time.time() - t_start:.0f} s so far)")
+    return done, failed
+
+
+def errors_against(r, ref, other=None):
+    """The four relative errors of result r against the reference result; with other, the
+    differences between r and other on the reference's scales (the realisation noise)."""
+    other = other or ref
+    t = ref["series"]["time"]
+    excursion = max(np.max(np.abs(ref["series"][g] - ref["series"][g][0])) for g in ("gap1", "gap2"))
+    diffs = [np.interp(t, r["series"]["time"], r["series"][g]) -
+             np.interp(t, other["series"]["time"], other["series"][g]) for g in ("gap1", "gap2")]
+    e = dict(e_flow=abs(r["mean_flow"] - other["mean_flow"]) / abs(ref["mean_flow"]),
+             e_vmax=abs(r["vmax"] - other["vmax"]) / ref["vmax"],
+             e_gap=float(np.sqrt(np.mean(np.concatenate(diffs) ** 2)) / excursion),
+             e_agg=abs(r["agg"] - other["agg"]) / ref["agg"])
+    e["error"] = max(e.values())
+    e["error_mech"] = max(e["e_flow"], e["e_vmax"], e["e_gap"])
+    return e
+
+
+def pareto(rows):
+    """Names of the rows that no other row beats in both cost and error."""
+    front = []
+    for a in rows:
+        beaten = any(b["cost"] <= a["cost"] and b["error"] <= a["error"] and
+                     (b["cost"] < a["cost"] or b["error"] < a["error"]) for b in rows)
+        if not beaten:
+            front.append(a["name"])
+    return front
+
+
+COLS = ["name", "preset", "role", "respa", "dt_sp", "c0", "cfl", "skin", "atoms", "steps",
+        "cost", "mean_flow", "vmax", "agg", "e_flow", "e_vmax", "e_gap", "e_agg", "error",
+        "error_mech",
+        "pareto", "pct_pair", "pct_bond", "pct_modify", "neigh_builds", "n_outside"]
+
+
+def fmt(v):
+    if v is None:
+        return ""
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return str(v)
+
+
+def write_outputs(out, rows, front, unstable, noise):
+    with open(os.path.join(out, "speed_error.csv"), "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(COLS)
+        for r in rows:
+            w.writerow([fmt(r.get(c)) for c in COLS])
+    md = ["| setting | preset | respa | dt/dt_sp | c0 | cfl | skin/h | s per sim-s (1 core) | "
+          "e_flow | e_vmax | e_gap | e_agg | error | front |", "|" + "---|" * 14]
+    for r in sorted(rows, key=lambda r: r["cost"]):
+        md.append("| " + " | ".join([
+            r["name"] + (f" ({r['role']})" if r["role"] else ""), r["preset"], str(r["respa"]),
+            fmt(r["dt_eff"]), fmt(r["c0_eff"]), fmt(r["cfl_eff"]), fmt(r["skin_eff"]),
+            f"{r['cost']:.1f}", f"{r['e_flow']:.3f}", f"{r['e_vmax']:.3f}", f"{r['e_gap']:.3f}",
+            f"{r['e_agg']:.3f}", f"{r['error']:.3f}", "yes" if r["pareto"] else ""]) + " |")
+    for preset, e in noise.items():
+        md.append(f"| noise, {preset}: seed 2 against {e['twin']} | {preset} |" + " |" * 6 +
+                  "".join(f" {e[k]:.3f} |" for k in ("e_flow", "e_vmax", "e_gap", "e_agg", "error")) + " |")
+    for name, why in unstable.items():
+        md.append(f"| {name} | unstable: {why} |" + " |" * 12)
+    with open(os.path.join(out, "speed_error.md"), "w") as fh:
+        fh.write("\n".join(md) + "\n")
+    plot(os.path.join(out, "speed_error.png"), rows, front, noise)
+
+
+def plot(path, rows, front, noise):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7.5, 5.2))
+    marks = {"tiny": "o", "small": "s"}
+    for r in rows:
+        if r["role"] == "reference":
+            continue
+        colour = {"default": "tab:red", "paper": "tab:blue", "noise": "tab:gray"}.get(r["role"], "k")
+        ax.scatter(r["cost"], max(r["error"], 1e-4), marker=marks[r["preset"]], c=colour, s=36,
+                   zorder=3)
+        ax.annotate(r["name"], (r["cost"], max(r["error"], 1e-4)), fontsize=7,
+                    xytext=(4, 3), textcoords="offset points")
+    fr = sorted([r for r in rows if r["name"] in front and r["role"] != "reference"],
+                key=lambda r: r["cost"])
+    ax.step([r["cost"] for r in fr], [max(r["error"], 1e-4) for r in fr], where="post",
+            c="tab:green", lw=1.2, label="Pareto front")
+    for preset, ls in (("small", ":"), ("tiny", "-.")):
+        if preset in noise:
+            ax.axhline(noise[preset]["error"], c="tab:gray", ls=ls, lw=1,
+                       label=f"realisation noise, {preset} (seed 2 vs 1)")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("cost: loop time per simulated second, one core (s)")
+    ax.set_ylabel("error against the reference (largest of flow, vmax, gaps, agglomerates)")
+    ax.set_title("valve, half a compressed cycle: o tiny, s small; red default, blue paper scheme")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def parse_args(argv):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--out", required=True, help="output folder")
+    ap.add_argument("--jobs", type=int, default=max(1, min(2, os.cpu_count() or 1)),
+                    help="runs at a time, one rank each (default: 2 or the core count)")
+    ap.add_argument("--lmp", default="lmp", help="LAMMPS binary (default: lmp)")
+    ap.add_argument("--only", nargs="+", help="run only these settings (and the reference)")
+    ap.add_argument("--quick", action="store_true",
+                    help=f"smoke test: {', '.join(QUICK)} for 0.02 s, t-verlet as reference")
+    ap.add_argument("--reuse", action="store_true",
+                    help="keep the results of settings whose folder has a finished log")
+    return ap.parse_args(argv)
+
+
+def finished(folder):
+    """A run folder from an earlier invocation holds a complete result: LAMMPS ended, and the
+    dump's last frame is the run's last step (older decks could stop the dumps short)."""
+    logf = os.path.join(folder, "log.lammps")
+    dump = os.path.join(folder, "valve.dump")
+    if not (os.path.isfile(logf) and os.path.isfile(dump)):
+        return False
+    text = open(logf, errors="replace").read()
+    runs = parse_log(logf)
+    if "Total wall time" not in text or not runs:
+        return False
+    stamps = re.findall(r"ITEM: TIMESTEP\n(\d+)", open(dump).read())
+    return bool(stamps) and int(stamps[-1]) == runs[-1]["steps"]
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    args.out = os.path.abspath(args.out)
+    settings = SETTINGS
+    args.time = RUN_TIME
+    if args.quick:
+        settings = [dict(s, role="reference" if s["name"] == "t-verlet" else s["role"])
+                    for s in SETTINGS if s["name"] in QUICK]
+        args.time = 0.02
+    elif args.only:
+        unknown = set(args.only) - {s["name"] for s in SETTINGS}
+        if unknown:
+            sys.exit(f"valve_speed_error: unknown settings {sorted(unknown)}; "
+                     f"the settings are {[s['name'] for s in SETTINGS]}")
+        settings = [s for s in SETTINGS if s["name"] in args.only or s["role"] == "reference"]
+    for s in settings:
+        ensure_geometry(s["preset"], s["seed"],
+                        os.path.join(ROOT, "build", "valve", f"{s['preset']}-s{s['seed']}"))
+    jobs = [Job(s, args) for s in settings]
+    todo = [j for j in jobs if not (args.reuse and finished(j.folder))]
+    # the longest first, so the two slots finish together
+    todo.sort(key=lambda j: -(3.3 if j.s["preset"] == "small" else 1.0) / j.s["dt_sp"] * (
+        1.0 if j.s["respa"] == 1 else 0.6))
+    t0 = time.time()
+    done, failed = run_all(todo, args.jobs)
+    # a setting that loses stability is a result (the edge of the stable region), not a
+    # failure of the benchmark: it is listed as unstable with the error that stopped it
+    unstable = {}
+    for j, tail in failed:
+        errs = [ln for ln in tail.splitlines() if "ERROR" in ln]
+        unstable[j.s["name"]] = errs[-1].strip() if errs else tail.strip().splitlines()[-1]
+        log(f"--- {j.s['name']} stopped: {unstable[j.s['name']]}")
+    log(f"[bench] all runs done in {time.time() - t0:.0f} s")
+    jobs = [j for j in jobs if j.s["name"] not in unstable]
+    if not any(j.s["role"] == "reference" for j in jobs):
+        sys.exit(f"valve_speed_error: the reference run failed: {unstable}")
+
+    results = [j.result() for j in jobs]
+    ref = next(r for r in results if r["role"] == "reference")
+    # realisation noise per preset: a second sticky draw against the same setting's first
+    noise = {}
+    for r in results:
+        if r["role"] == "noise":
+            twin = next((q for q in results if q["preset"] == r["preset"] and q["seed"] == 1 and
+                         q["respa"] == r["respa"] and q["dt_sp"] == r["dt_sp"] and
+                         q["c0"] == r["c0"] and q["skin"] == r["skin"]), None)
+            if twin:
+                noise[r["preset"]] = dict(errors_against(r, ref, twin), twin=twin["name"])
+    rows = []
+    for r in results:
+        p = read_params(os.path.join(ROOT, "build", "valve", f"{r['preset']}-s{r['seed']}"))
+        row = dict(r, **errors_against(r, ref))
+        dt_eff = min(r["dt_sp"] * spring_step(p),
+                     (r["cfl"] or DEFAULTS["cfl"]) * p["h"] / (r["c0"] or p["c0"]))
+        row.update(dt_eff=dt_eff / spring_step(p), c0_eff=r["c0"] or p["c0"],
+                   cfl_eff=dt_eff * (r["c0"] or p["c0"]) / p["h"],
+                   skin_eff=r["skin"] or DEFAULTS["skin"])
+        rows.append(row)
+    # the second draws measure noise; they are not settings of their own
+    scored = [r for r in rows if r["role"] not in ("reference", "noise")]
+    front = pareto(scored)
+    for r in rows:
+        r["pareto"] = r["name"] in front
+    os.makedirs(args.out, exist_ok=True)
+    write_outputs(args.out, rows, front, unstable, noise)
+
+    # speed-up at equal error, per preset, over the paper's scheme (Verlet at the springs'
+    # step): the shipped default's, and the cheapest setting's of that preset at least as
+    # accurate as the paper's scheme or within the realisation noise of it; once over all four
+    # observables, once over the valve mechanics alone (flow, vmax, gaps)
+    kv = {}
+    for preset in ("tiny", "small"):
+        paper = next((r for r in scored if r["preset"] == preset and r["role"] == "paper"), None)
+        dflt = next((r for r in scored if r["preset"] == preset and r["role"] == "default"), None)
+        if not (paper and dflt):
+            continue
+        same = [r for r in scored if r["preset"] == preset]
+        kv[f"default_on_front_{preset}"] = dflt["name"] in pareto(same)
+        kv[f"default_on_front_all_{preset}"] = dflt["pareto"]
+        kv[f"default_speedup_{preset}"] = paper["cost"] / dflt["cost"]
+        kv[f"default_error_{preset}"] = dflt["error"]
+        kv[f"paper_error_{preset}"] = paper["error"]
+        for tag, key in (("", "error"), ("_mech", "error_mech")):
+            tol = max(paper[key], noise.get(preset, {}).get(key, 0.0))
+            best = min((r for r in same if r[key] <= tol), key=lambda r: r["cost"])
+            kv[f"speedup_equal_error{tag}_{preset}"] = paper["cost"] / best["cost"]
+            kv[f"speedup_equal_error{tag}_{preset}_by"] = best["name"]
+    kv["unstable"] = ",".join(sorted(unstable)) or "none"
+    for r in scored:
+        kv[f"cost_{r['name']}"] = round(r["cost"], 2)
+        kv[f"error_{r['name']}"] = round(r["error"], 4)
+    for preset, e in noise.items():
+        kv[f"noise_{preset}"] = round(e["error"], 4)
+    log(open(os.path.join(args.out, "speed_error.md")).read())
+    log(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in kv.items()))
+
+
+if __name__ == "__main__":
+    main()

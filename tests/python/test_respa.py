@@ -1,0 +1,104 @@
+"""run_style respa with the springs on the inner level (fix dmp/sph, fix dmp/contract and the
+pair styles under respa; inputs/valve.in -var respa N): conservation, no penetration, the same
+valve result as Verlet within the scheme's error, and the same run on 1 and 2 ranks."""
+import os
+
+import numpy as np
+import pytest
+
+from analysis.validate import read_dump_frames
+from analysis.valve_plots import read_series
+from conftest import ROOT, run_lmp, summary
+
+DECKS = os.path.join(ROOT, "inputs", "validation")
+DECK = os.path.join(ROOT, "inputs", "valve.in")
+
+
+def test_respa_conserves_the_momentum_of_fluid_plus_free_body(plugin_built, tmp_path):
+    """fsi_box, no forcing: 4 bond sub-steps per step of 4e-6 s (4x the Verlet step of the deck);
+    every level's forces are pairwise, so the total momentum stays to round-off."""
+    s = summary(run_lmp(os.path.join(DECKS, "fsi_box.in"),
+                        dict(g=0, respa=4, dt=4e-6, steps=1000, out=tmp_path)).stdout, "FSI_BOX")
+    assert s["steps"] == 1000
+    assert s["momentum_drift"] < 1e-13, s
+    assert s["crossed_max"] == 0
+
+
+def test_respa_keeps_the_driven_fluid_out_of_the_body(plugin_built, tmp_path):
+    """The 12-6 repulsion sits on the outer level with the SPH forces: at 4x the Verlet step the
+    fluid pressed against the anchored body (about 600 Pa) still never enters it."""
+    s = summary(run_lmp(os.path.join(DECKS, "fsi_box.in"),
+                        dict(g=200, respa=4, dt=4e-6, steps=2000, every=100, out=tmp_path)).stdout,
+                "FSI_BOX")
+    assert s["frames"] == 21
+    assert s["crossed_max"] == 0, s
+
+
+@pytest.fixture(scope="module")
+def half_cycles(plugin_built, tiny_geometry, tmp_path_factory):
+    """The first half of a compressed cycle (period 0.3 s) at Table 1's force, with Verlet and
+    with 4 spring sub-steps per step."""
+    out = {}
+    for respa in (1, 4):
+        d = tmp_path_factory.mktemp(f"respa{respa}")
+        run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.15, period=0.3, F=0.064,
+                           respa=respa, out=d, nframes=1))
+        out[respa] = (d, read_series(str(d)))
+    return out
+
+
+def test_respa_valve_follows_verlet(half_cycles):
+    """Valve 2 opens and valve 1 stays as with Verlet: each gap series within 10% of the
+    opening (RMS over the run; two sticky draws differ by 3%, doc/performance.md), the
+    largest opening within 20% (measured: 11%), the peak speed within 15%; respa takes 4x fewer steps."""
+    (d1, a), (d4, b) = half_cycles[1], half_cycles[4]
+    excursion = np.max(np.abs(a["gap2"] - a["gap2"][0]))
+    assert excursion > 0.2e-3  # the valve does open, so the comparison means something
+    for g in ("gap1", "gap2"):
+        diff = np.interp(a["time"], b["time"], b[g]) - a[g]
+        assert np.sqrt(np.mean(diff ** 2)) < 0.1 * excursion, (g, diff)
+    assert abs(b["gap2"].max() - a["gap2"].max()) < 0.2 * excursion
+    assert abs(b["vmax"].max() - a["vmax"].max()) < 0.15 * a["vmax"].max()
+    rec = [dict(ln.split() for ln in open(os.path.join(d, "valve_run.txt"))) for d in (d1, d4)]
+    assert rec[1]["respa"] == "4" and float(rec[1]["dt"]) == pytest.approx(4 * float(rec[0]["dt"]))
+    assert len(a["time"]) == len(b["time"])
+
+
+def test_respa_same_run_on_1_and_2_ranks(plugin_built, tiny_geometry, tmp_path):
+    dumps = []
+    for nprocs in (1, 2):
+        out = tmp_path / f"np{nprocs}"
+        out.mkdir()
+        run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.01, period=0.3, F=0.064,
+                           respa=4, out=out, nframes=1, dumpfmt="%.17g"), nprocs=nprocs)
+        dumps.append(read_dump_frames(out / "valve.dump")[-1][2])
+    a, b = dumps
+    for key in ("x", "y", "vx", "vy"):
+        scale = np.max(np.abs(a[key]))
+        assert np.max(np.abs(a[key] - b[key])) < 1e-9 * scale, key
+
+
+@pytest.mark.parametrize("newton", ["on", "off"])
+def test_respa_same_on_1_and_2_ranks_newton_on_and_off(plugin_built, tmp_path, newton):
+    """fsi_box under respa 4 with newton on and off: momentum kept and the 2-rank run equal
+    to the 1-rank run within round-off (ghost forces of both levels reach their owners)."""
+    wrap = tmp_path / "in.wrap"
+    wrap.write_text(f"newton {newton}\ninclude {DECKS}/fsi_box.in\n")
+    runs = []
+    for nprocs in (1, 2):
+        out = tmp_path / f"np{nprocs}"
+        out.mkdir()
+        s = summary(run_lmp(str(wrap), dict(g=0, respa=4, dt=4e-6, steps=200, every=200,
+                                            out=out), nprocs=nprocs).stdout, "FSI_BOX")
+        assert s["momentum_drift"] < 1e-13, s
+        frames = read_dump_frames(out / "fsi_box_g0.dump")
+        # create_atoms numbers atoms by rank, so the runs are matched by the lattice site
+        # each atom starts on
+        first, last = frames[0][2], frames[-1][2]
+        site = np.lexsort((np.round(first["x"] / 1e-5), np.round(first["y"] / 1e-5)))
+        order = {i: k for k, i in enumerate(first["id"][site])}
+        rank_of = np.array([order[i] for i in last["id"]])
+        runs.append({key: last[key][np.argsort(rank_of)] for key in ("x", "y")})
+    a, b = runs
+    for key in ("x", "y"):
+        assert np.max(np.abs(a[key] - b[key])) < 1e-12 * np.max(np.abs(a[key])), key
