@@ -274,7 +274,6 @@ def main(argv=None):
     plot(os.path.join(args.out, "scaling.png"), strong, weak)
 
     # --- part 4: projection of the paper run (15 s) on a cluster node
-    p = read_params(geom)
     e2 = strong["balance shift x"][1]["eff"] if len(strong["balance shift x"]) > 1 else 1.0
     e_weak4 = weak[-1]["eff"]
     e_node = min(e2, e_weak4)

@@ -68,3 +68,22 @@ def test_speed_error_smoke_run(plugin_built, tmp_path):
     steps = {r["name"]: r["steps"] for r in rows}
     assert steps["t-respa4"] * 4 == pytest.approx(steps["t-verlet"], rel=0.01)
     assert os.path.getsize(tmp_path / "speed_error.png") > 1000
+
+
+def test_scaling_smoke_run(plugin_built, tmp_path):
+    """bench/valve_scaling.py --quick: the tiny preset through every part (profile, strong and
+    weak scaling, projection) and its outputs."""
+    vsc.main(["--out", str(tmp_path), "--quick"])
+    md = open(tmp_path / "scaling.md").read()
+    for head in ("## Profile", "## Strong scaling", "## Weak scaling", "## Projection"):
+        assert head in md, head
+    rows = list(np.genfromtxt(tmp_path / "runs.csv", delimiter=",", names=True, dtype=None,
+                              encoding=None))
+    names = {r["name"] for r in rows}
+    assert {"profile-verlet", "profile-shipped", "strong-np2-static", "weak-np4"} <= names
+    for r in rows:
+        assert r["ms_per_step"] > 0 and r["steps"] > 0
+    shipped = [r for r in rows if r["name"] == "profile-shipped"][0]
+    verlet = [r for r in rows if r["name"] == "profile-verlet"][0]
+    assert shipped["respa"] == vse.DEFAULTS["respa"] and verlet["respa"] == 1
+    assert os.path.getsize(tmp_path / "scaling.png") > 1000
