@@ -42,7 +42,7 @@ sys.path.insert(0, os.path.join(ROOT, "bench"))
 
 from analysis.sweep import ensure_geometry, env_for_mpi  # noqa: E402
 from sph_throughput import parse_log                     # noqa: E402
-from valve_speed_error import DEFAULTS, read_params, spring_step  # noqa: E402
+from valve_speed_error import DEFAULTS, deck_dt, read_params   # noqa: E402
 
 SECTIONS = ("Pair", "Bond", "Neigh", "Comm", "Output", "Modify", "Other")
 CORES = os.cpu_count() or 1
@@ -71,7 +71,7 @@ def run_valve(args, name, geom, nprocs, steps, extra=None, perf=None):
     """inputs/valve.in for a given number of steps -> a row of runs.csv."""
     p = read_params(geom)
     respa = int((extra or {}).get("respa", DEFAULTS["respa"]))
-    dt = min(respa * spring_step(p), 0.1 * p["h"] / p["c0"])
+    dt = deck_dt(p, respa)
     folder = os.path.join(args.out, "logs", name)
     os.makedirs(folder, exist_ok=True)
     logf = os.path.join(folder, "log.lammps")

@@ -125,6 +125,19 @@ def spring_step(p):
     return 1.0 / math.sqrt(12.0 * p["Kb_leaf"] / p["mass"])
 
 
+def deck_dt(p, n_sp, cfl=None, c0=None):
+    """The step inputs/valve.in picks: n_sp springs' steps dt_sp, bounded by the acoustic
+    limit cfl h/c0 (the deck's default cfl and the scene's c0 where none is given)."""
+    return min(n_sp * spring_step(p), (cfl or DEFAULTS["cfl"]) * p["h"] / (c0 or p["c0"]))
+
+
+def knobs(s, p):
+    """What a setting runs with: its own c0, cfl and skin or the deck's, and the resulting dt."""
+    c0, cfl = s["c0"] or p["c0"], s["cfl"] or DEFAULTS["cfl"]
+    return dict(dt=deck_dt(p, s["dt_sp"], cfl, c0), c0=c0, cfl=cfl,
+                skin=s["skin"] or DEFAULTS["skin"])
+
+
 class Job:
     """One setting: its folder, its lmp command line, its process."""
 
@@ -138,19 +151,14 @@ class Job:
 
     def command(self):
         p = read_params(self.geom)
-        s, dx = self.s, p["dx"]
-        dt = s["dt_sp"] * spring_step(p)
-        c0 = s["c0"] if s["c0"] else p["c0"]
-        cfl = s["cfl"] if s["cfl"] else DEFAULTS["cfl"]
-        # the acoustic limit bounds dt as the deck's automatic choice does
-        dt = min(dt, cfl * p["h"] / c0)
+        s, dx, k = self.s, p["dx"], knobs(self.s, p)
         deck = os.path.join(self.folder, "valve.in")
         shutil.copyfile(os.path.join(ROOT, "inputs", "valve.in"), deck)
         v = dict(dmp_root=ROOT, geom=self.geom, preset=s["preset"], seed=s["seed"],
                  time=self.args.time, period=PERIOD, F=F_TABLE1 * dx / DX_REF,
                  eps=EPS_PAPER * (dx / DX_REF) ** 2, out=self.folder, nframes=2,
-                 dt=repr(dt), respa=s["respa"], c0=c0, cfl=cfl,
-                 skin=s["skin"] if s["skin"] else DEFAULTS["skin"], respa_sticky=s["sticky"])
+                 dt=repr(k["dt"]), respa=s["respa"], c0=k["c0"], cfl=k["cfl"], skin=k["skin"],
+                 respa_sticky=s["sticky"])
         cmd = [self.args.lmp, "-in", deck, "-log", os.path.join(self.folder, "log.lammps"),
                "-screen", "none"]
         for k, val in v.items():
@@ -396,11 +404,9 @@ def main(argv=None):
     for r in results:
         p = read_params(os.path.join(ROOT, "build", "valve", f"{r['preset']}-s{r['seed']}"))
         row = dict(r, **errors_against(r, ref))
-        dt_eff = min(r["dt_sp"] * spring_step(p),
-                     (r["cfl"] or DEFAULTS["cfl"]) * p["h"] / (r["c0"] or p["c0"]))
-        row.update(dt_eff=dt_eff / spring_step(p), c0_eff=r["c0"] or p["c0"],
-                   cfl_eff=dt_eff * (r["c0"] or p["c0"]) / p["h"],
-                   skin_eff=r["skin"] or DEFAULTS["skin"])
+        k = knobs(r, p)
+        row.update(dt_eff=k["dt"] / spring_step(p), c0_eff=k["c0"],
+                   cfl_eff=k["dt"] * k["c0"] / p["h"], skin_eff=k["skin"])
         rows.append(row)
     # the second draws measure noise; they are not settings of their own
     scored = [r for r in rows if r["role"] not in ("reference", "noise")]
