@@ -6,10 +6,6 @@
 cmake_minimum_required(VERSION 3.16)
 project(dmpvalve VERSION 0.1.0 LANGUAGES C CXX)
 
-if(NOT DEFINED CMAKE_CXX_STANDARD)
-  set(CMAKE_CXX_STANDARD 11)    # LAMMPS 2021; newer trees may need -DCMAKE_CXX_STANDARD=17
-endif()
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -31,6 +27,20 @@ if(NOT EXISTS "${LAMMPS_SOURCE_DIR}/src/lammps.h" OR NOT EXISTS "${LAMMPS_SOURCE
     "(src/lammps.h and src/version.h are missing). Run 'make setup' to fetch Debian's source "
     "package of the installed lammps, or pass -DLAMMPS_SOURCE_DIR=<your LAMMPS tree>.")
 endif()
+
+# The C++ standard the tree's headers ask for: LAMMPS since 2023 stops a
+# build below C++17 in lmptype.h ("planning to transition to requiring
+# C++17"); the 2021 tree needs C++11. -DCMAKE_CXX_STANDARD=N overrides.
+if(NOT DEFINED CMAKE_CXX_STANDARD)
+  file(STRINGS "${LAMMPS_SOURCE_DIR}/src/lmptype.h" _needs17 REGEX "__cplusplus < 201703L")
+  if(_needs17)
+    set(CMAKE_CXX_STANDARD 17)
+  else()
+    set(CMAKE_CXX_STANDARD 11)
+  endif()
+endif()
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+message(STATUS "dmpvalve: C++${CMAKE_CXX_STANDARD} (what the LAMMPS tree's lmptype.h requires)")
 
 # which LAMMPS the headers belong to: recorded in the plugin and in build_info
 file(STRINGS "${LAMMPS_SOURCE_DIR}/src/version.h" _ver REGEX "define LAMMPS_VERSION ")
@@ -73,7 +83,7 @@ set_target_properties(dmpvalveplugin PROPERTIES PREFIX "" SUFFIX ".so"
   LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}")
 
 file(WRITE "${CMAKE_BINARY_DIR}/dmpvalve_build_info.txt"
-  "dmpvalve ${PROJECT_VERSION}\nlammps_version=${LAMMPS_TREE_VERSION}\nlammps_source_dir=${LAMMPS_SOURCE_DIR}\nlammps_sizes=${LAMMPS_SIZES}\n")
+  "dmpvalve ${PROJECT_VERSION}\nlammps_version=${LAMMPS_TREE_VERSION}\nlammps_source_dir=${LAMMPS_SOURCE_DIR}\nlammps_sizes=${LAMMPS_SIZES}\ncxx_standard=${CMAKE_CXX_STANDARD}\n")
 
 option(DMP_BUILD_TESTS "Build the GoogleTest unit tests (need liblammps of the same version)" ON)
 if(DMP_BUILD_TESTS)

@@ -29,6 +29,7 @@
 
 #include <cstdlib>
 #include <cstring>
+#include <exception>
 #include <string>
 
 using namespace LAMMPS_NS;
@@ -124,11 +125,18 @@ void lammpsplugin_init(void *lmp_ptr, void *handle, void *regfunc)
 }
 
 // direct entry for a LAMMPS without the PLUGIN package; returns the
-// number of styles registered
+// number of styles registered, or -1 where this LAMMPS is refused. The
+// caller is C (ctypes): a LAMMPS error thrown as an exception (LAMMPS
+// since 2022 always throws) must not unwind through it, so it is caught
+// here; LAMMPS has printed its ERROR line by then.
 int dmpvalve_register(void *lmp_ptr)
 {
   auto *lmp = (LAMMPS *) lmp_ptr;
-  check_version(lmp);
+  try {
+    check_version(lmp);
+  } catch (std::exception &) {
+    return -1;
+  }
   int n = 0;
   for (const auto &s : STYLES) {
     if (s.kind == PAIR)

@@ -4,11 +4,13 @@ LAMMPS hands this function its own instance as a PyCapsule (input SELF).
 The plugin is then loaded the best way this LAMMPS allows:
   1. nothing to do if the styles are there already (LAMMPS_PLUGIN_PATH
      auto-load in LAMMPS with the PLUGIN package, or a second include);
-  2. 'plugin load FILE' where the PLUGIN package is installed: the standard
-     route through lammpsplugin_init();
+  2. where the PLUGIN package is installed, it answers "plugin" and the deck
+     runs 'plugin load FILE', the standard route through lammpsplugin_init()
+     (a command issued from inside this function would overwrite the input
+     line that LAMMPS is substituting when it calls us);
   3. otherwise (Debian's lmp has no PLUGIN package) the library is opened with
      ctypes and dmpvalve_register() writes the styles into LAMMPS's style maps.
-It returns "ok" or "failed"; on failure it says why and what to do.
+It returns "ok", "plugin" or "failed"; on failure it says why and what to do.
 """
 import ctypes
 import os
@@ -54,27 +56,29 @@ def dmp_load(capsule, plugin):
     lib.lammps_config_has_package.restype = ctypes.c_int
     lib.lammps_config_has_package.argtypes = [ctypes.c_char_p]
     if lib.lammps_config_has_package(b"PLUGIN"):
-        lib.lammps_command.restype = ctypes.c_char_p
-        lib.lammps_command.argtypes = [ctypes.c_void_p, ctypes.c_char_p]
-        lib.lammps_command(ptr, f"plugin load {path}".encode())
-        route = "plugin load"
-    else:
-        try:
-            so = ctypes.CDLL(path)
-        except OSError as exc:
-            return fail(f"cannot open '{path}': {exc}; rebuild it against this LAMMPS "
-                        "(make clean build, or cmake -DLAMMPS_SOURCE_DIR=<its source tree>)")
-        try:
-            register = so.dmpvalve_register
-        except AttributeError:
-            return fail(f"'{path}' is not the dmpvalve plugin (no dmpvalve_register)")
-        so.dmpvalve_lammps_version.restype = ctypes.c_char_p
-        so.dmpvalve_version.restype = ctypes.c_char_p
-        register.restype = ctypes.c_int
-        register.argtypes = [ctypes.c_void_p]
-        register(ptr)  # checks the LAMMPS version itself and stops on a mismatch
-        route = (f"direct registration, dmpvalve {so.dmpvalve_version().decode()} built for "
-                 f"LAMMPS '{so.dmpvalve_lammps_version().decode()}'")
+        # the deck runs 'plugin load' itself: a command issued from here
+        # would overwrite the input line LAMMPS is substituting right now
+        say(f"dmpvalve: this LAMMPS has the PLUGIN package: plugin load {path}")
+        return "plugin"
+    try:
+        so = ctypes.CDLL(path)
+    except OSError as exc:
+        return fail(f"cannot open '{path}': {exc}; rebuild it against this LAMMPS "
+                    "(make clean build, or cmake -DLAMMPS_SOURCE_DIR=<its source tree>)")
+    try:
+        register = so.dmpvalve_register
+    except AttributeError:
+        return fail(f"'{path}' is not the dmpvalve plugin (no dmpvalve_register)")
+    so.dmpvalve_lammps_version.restype = ctypes.c_char_p
+    so.dmpvalve_version.restype = ctypes.c_char_p
+    register.restype = ctypes.c_int
+    register.argtypes = [ctypes.c_void_p]
+    # checks the LAMMPS version itself: stops on a mismatch (LAMMPS 2021), or
+    # answers -1 after LAMMPS printed its error (LAMMPS with exceptions)
+    if register(ptr) < 0:
+        return fail(f"'{path}' refused this LAMMPS (see the ERROR above)")
+    route = (f"direct registration, dmpvalve {so.dmpvalve_version().decode()} built for "
+             f"LAMMPS '{so.dmpvalve_lammps_version().decode()}'")
 
     if not _has_style(lib, ptr, "pair", "dmp/sph"):
         return fail(f"'{path}' was loaded ({route}) but pair_style dmp/sph is still unknown; "

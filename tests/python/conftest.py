@@ -11,10 +11,18 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 if ROOT not in sys.path:
     sys.path.insert(0, ROOT)
 
-# DMPVALVE_PLUGIN=path runs the suite against another build of the plugin
+# DMPVALVE_PLUGIN=path runs the suite against another build of the plugin, and
+# DMPVALVE_LMP=path with another lmp (make test-2025: LAMMPS 4 Feb 2025 and the
+# plugin built against it, build-2025/)
 PLUGIN = os.environ.get("DMPVALVE_PLUGIN", os.path.join(ROOT, "build", "dmpvalveplugin.so"))
+LMP = os.environ.get("DMPVALVE_LMP", "lmp")
 CACHE = os.environ.get("DMPVALVE_CACHE", os.path.expanduser("~/.cache/dmpvalve"))
 PEER_LMP = os.path.join(CACHE, "lammps-peer", "lmp")
+# the second host LAMMPS (scripts/build_lammps_2025.sh) and the plugin built for it
+LMP_2025 = os.path.join(CACHE, "lammps-2025-build", "lmp")
+PLUGIN_2025 = os.path.join(ROOT, "build-2025", "dmpvalveplugin.so")
+# True when the suite runs against the default hosts (Debian's lmp, build/)
+ON_DEBIAN_LMP = "DMPVALVE_LMP" not in os.environ
 
 
 def mpi_env():
@@ -26,16 +34,23 @@ def mpi_env():
     return env
 
 
-def run_lmp(deck, variables=None, nprocs=1, lmp="lmp", cwd=ROOT, check=True, timeout=900):
-    """Runs `lmp -in deck -var k v ...` (under mpirun when nprocs > 1); returns the result."""
-    cmd = [lmp, "-in", deck, "-log", "none", "-var", "dmp_root", ROOT]
-    if "DMPVALVE_PLUGIN" in os.environ:
+def run_lmp(deck, variables=None, nprocs=1, lmp=None, cwd=ROOT, check=True, timeout=900,
+            plugin=None, env=None):
+    """Runs `lmp -in deck -var k v ...` (under mpirun when nprocs > 1); returns the result.
+    lmp and plugin default to the suite's (DMPVALVE_LMP, DMPVALVE_PLUGIN); env adds
+    environment variables."""
+    cmd = [lmp or LMP, "-in", deck, "-log", "none", "-var", "dmp_root", ROOT]
+    if plugin is not None:
+        cmd += ["-var", "dmp_plugin", plugin]
+    elif "DMPVALVE_PLUGIN" in os.environ:
         cmd += ["-var", "dmp_plugin", PLUGIN]
     for k, v in (variables or {}).items():
         cmd += ["-var", k, str(v)]
     if nprocs > 1:
         cmd = ["mpirun", "--oversubscribe", "-np", str(nprocs)] + cmd
-    res = subprocess.run(cmd, cwd=cwd, env=mpi_env(), capture_output=True, text=True,
+    full_env = mpi_env()
+    full_env.update(env or {})
+    res = subprocess.run(cmd, cwd=cwd, env=full_env, capture_output=True, text=True,
                          timeout=timeout)
     if check and res.returncode != 0:
         raise AssertionError(f"{' '.join(cmd)} failed ({res.returncode}):\n"
@@ -60,8 +75,9 @@ def summary(stdout, tag):
 def plugin_built():
     if not os.path.isfile(PLUGIN):
         pytest.fail(f"{PLUGIN} is missing: run 'make build' first")
-    if shutil.which("lmp") is None:
-        pytest.fail("lmp (Debian's lammps package) is not on PATH: run 'make setup'")
+    if shutil.which(LMP) is None:
+        pytest.fail(f"{LMP} not found: run 'make setup' (Debian's lmp), or "
+                    "'make host-2025' for DMPVALVE_LMP's LAMMPS 2025")
     return PLUGIN
 
 

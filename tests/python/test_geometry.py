@@ -319,9 +319,7 @@ print "GEOMM m0=$(count(m0)) m1=$(count(m1)) m2=$(count(m2)) m3=$(count(m3)) m11
 
 
 @pytest.mark.parametrize("preset", ["tiny", "small"])
-def test_data_file_loads_in_lammps(tmp_path, preset):
-    if shutil.which("lmp") is None:
-        pytest.fail("lmp (Debian's lammps package) is not on PATH: run 'make setup'")
+def test_data_file_loads_in_lammps(plugin_built, tmp_path, preset):
     assert _cli(["--preset", preset, "--out", str(tmp_path), "--no-png", "--quiet"]).returncode == 0
     (tmp_path / "check.in").write_text(DECK)
     res = run_lmp("check.in", cwd=str(tmp_path), timeout=300)

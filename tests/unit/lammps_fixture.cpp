@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
 
 using namespace LAMMPS_NS;
 
@@ -61,6 +62,19 @@ void LammpsInstance::command(const std::string &line)
 void LammpsInstance::commands(const std::vector<std::string> &lines)
 {
   for (const auto &line : lines) lmp->input->one(line);
+}
+
+void LammpsInstance::commands_or_exit(const std::vector<std::string> &lines)
+{
+  try {
+    commands(lines);
+  } catch (std::exception &e) {
+    // LAMMPS has written "ERROR: ..." to the screen already; the text is
+    // repeated in case the screen was not routed to stderr
+    fprintf(stderr, "%s\n", e.what());
+    fflush(stderr);
+    exit(1);
+  }
 }
 
 void LammpsInstance::messages_to_stderr()

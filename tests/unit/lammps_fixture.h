@@ -2,9 +2,12 @@
    dmpvalve - unit tests: an in-process LAMMPS instance with the dmpvalve
    styles registered, and helpers to read per-atom results by atom tag.
 
-   Debian's liblammps is built without exceptions, so a LAMMPS error ends
-   the process with exit(1). Tests of error messages therefore run as
-   death tests; messages_to_stderr() lets the ERROR line reach the regex
+   A LAMMPS error ends the process with exit(1) in Debian's liblammps
+   (29 Sep 2021, built without exceptions) and throws a LAMMPSException in
+   LAMMPS 2025 (always built with them). Tests of error messages therefore
+   run as death tests through commands_or_exit(), which turns the exception
+   into the same exit(1); messages_to_stderr() lets the ERROR line (written
+   to the screen before exit or throw, in both versions) reach the regex
    that gtest matches against the child's stderr. Set DMPTEST_VERBOSE=1 to
    see the LAMMPS screen output of every instance (useful when a setup
    command fails and takes the whole test binary down silently).
@@ -48,6 +51,9 @@ class LammpsInstance {
 
   void command(const std::string &line);
   void commands(const std::vector<std::string> &lines);
+  // the same, but a LAMMPS error thrown as an exception ends the process
+  // with exit(1), as an error does where LAMMPS has no exceptions
+  void commands_or_exit(const std::vector<std::string> &lines);
 
   // route LAMMPS screen output (ERROR and WARNING lines) to stderr
   void messages_to_stderr();

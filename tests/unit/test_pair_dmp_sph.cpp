@@ -531,7 +531,7 @@ class PairDeathTest : public LammpsTest {
   EXPECT_EXIT(                                                                                     \
       {                                                                                            \
         inst->messages_to_stderr();                                                                \
-        commands(lines);                                                                           \
+        inst->commands_or_exit(lines);                                                             \
       },                                                                                           \
       ::testing::ExitedWithCode(1), regex)
 

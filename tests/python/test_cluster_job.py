@@ -1,0 +1,192 @@
+"""The cluster job (analysis.valve_job, examples/cluster/valve_job.slurm): a run in pieces
+that is killed mid-piece, or stopped for its wall time, and resumed gives the outputs of a
+run that was never interrupted, byte for byte."""
+import json
+import os
+import signal
+import stat
+import subprocess
+import sys
+import time
+
+import pytest
+
+from analysis import valve_job
+from conftest import LMP, PLUGIN, ROOT, mpi_env
+
+TIME, PIECE = 0.006, 0.0015          # tiny preset: 4 pieces of about 110 steps
+VARS = ["preset=tiny", "nframes=40", "nrows=40", "dumpfmt=%.17g"]
+OUTPUTS = ("valve.dump", "valve_sph.dump", "valve_thermo.txt")
+
+
+def job_cmd(out, *extra):
+    cmd = [sys.executable, "-m", "analysis.valve_job", "--out", str(out), "--time", str(TIME),
+           "--piece", str(PIECE), "--lmp", LMP, "--no-analysis", "--quiet",
+           "--var", f"dmp_plugin={PLUGIN}"]
+    for v in VARS:
+        cmd += ["--var", v]
+    return cmd + list(extra)
+
+
+def run_job(out, *extra, check=True):
+    res = subprocess.run(job_cmd(out, *extra), cwd=ROOT, env=mpi_env(), capture_output=True,
+                         text=True, timeout=600)
+    if check and res.returncode != 0:
+        raise AssertionError(f"valve_job failed ({res.returncode}):\n{res.stdout}\n{res.stderr}")
+    return res
+
+
+def frame_steps(dump):
+    with open(dump) as fh:
+        lines = fh.read().splitlines()
+    return [int(lines[k + 1]) for k, ln in enumerate(lines) if ln == "ITEM: TIMESTEP"]
+
+
+def state(out):
+    with open(os.path.join(out, "job", "state.json")) as fh:
+        return json.load(fh)
+
+
+@pytest.fixture(scope="module")
+def straight(plugin_built, tiny_geometry, tmp_path_factory):
+    """The reference: the same pieces, never interrupted."""
+    out = tmp_path_factory.mktemp("straight")
+    run_job(out, "--var", f"geom={tiny_geometry}")
+    return out
+
+
+def assert_same_outputs(a, b):
+    for name in OUTPUTS:
+        with open(os.path.join(a, name), "rb") as fa, open(os.path.join(b, name), "rb") as fb:
+            assert fa.read() == fb.read(), f"{name} differs between {a} and {b}"
+
+
+def test_pieces_make_one_run(straight):
+    s = state(straight)
+    assert s["pieces"] == 4 and s["time_done"] == pytest.approx(TIME)
+    steps = frame_steps(os.path.join(straight, "valve.dump"))
+    # frames spaced over the whole run, not over each piece, and the last step dumped once
+    assert steps == sorted(set(steps))
+    gaps = set(b - a for a, b in zip(steps[:-2], steps[1:-1]))
+    assert len(gaps) == 1, f"frame spacing changes between pieces: {steps}"
+    assert steps[-1] == s["step"]
+    with open(os.path.join(straight, "valve_thermo.txt")) as fh:
+        times = [float(ln.split()[0]) for ln in fh if not ln.startswith("#")]
+    assert times == sorted(set(times)) and times[-1] <= TIME * (1 + 1e-5)
+
+
+def test_killed_mid_piece_and_resumed_is_the_uninterrupted_run(straight, tiny_geometry, tmp_path):
+    out = tmp_path / "killed"
+    proc = subprocess.Popen(job_cmd(out, "--var", f"geom={tiny_geometry}"), cwd=ROOT,
+                            env=mpi_env(), stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    dump = out / "valve.dump"
+    killed_at = None
+    deadline = time.time() + 300
+    try:
+        # kill the whole job (driver, lmp) once piece 3 has written a frame past its start
+        while time.time() < deadline and proc.poll() is None:
+            try:
+                s = state(out)
+            except (OSError, ValueError):
+                s = None
+            if s and s["pieces"] == 2 and dump.exists():
+                steps = frame_steps(dump)
+                if steps and steps[-1] > s["step"]:
+                    os.killpg(proc.pid, signal.SIGKILL)
+                    killed_at = (s["step"], steps[-1])
+                    break
+            time.sleep(0.01)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    assert killed_at, "the job ended before it could be killed mid-piece"
+    assert state(out)["pieces"] == 2
+    run_job(out, "--var", f"geom={tiny_geometry}")
+    assert state(out)["pieces"] == 4
+    assert_same_outputs(straight, out)
+
+
+def test_wall_time_stop_then_resubmit(straight, tiny_geometry, tmp_path):
+    out = tmp_path / "walltime"
+    first = run_job(out, "--var", f"geom={tiny_geometry}", "--walltime", "0.5", "--margin", "0",
+                    check=False)
+    assert first.returncode == valve_job.RESUBMIT, first.stdout + first.stderr
+    assert state(out)["pieces"] == 1          # one piece, then no time for the next
+    run_job(out, "--var", f"geom={tiny_geometry}")
+    assert_same_outputs(straight, out)
+
+
+def test_changed_parameters_are_refused(straight, tiny_geometry):
+    res = run_job(straight, "--var", f"geom={tiny_geometry}", "--var", "eps=1e-7", check=False)
+    assert res.returncode == 1
+    assert "cannot change its parameters" in res.stderr
+
+
+def test_foreign_outputs_are_refused(plugin_built, tmp_path):
+    (tmp_path / "valve.dump").write_text("ITEM: TIMESTEP\n0\n")
+    res = run_job(tmp_path, check=False)
+    assert res.returncode == 1 and "valve_job did not write" in res.stderr
+
+
+def test_truncation_cuts_at_the_step(tmp_path):
+    dump = tmp_path / "d.dump"
+    frame = "ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n1\nITEM: ATOMS id\n1\n"
+    dump.write_text("".join(frame.format(s) for s in (0, 10, 20, 30)) + "ITEM: TIMESTEP\n4")
+    assert valve_job.truncate_dump(str(dump), 20) == 2
+    assert dump.read_text() == "".join(frame.format(s) for s in (0, 10, 20))
+    series = tmp_path / "s.txt"
+    series.write_text("# time Q\n0 1\n0.001 2\n0.002 3\n# time Q\n0.00300001 4\n")
+    assert valve_job.truncate_series(str(series), 0.002) == 2
+    assert series.read_text() == "# time Q\n0 1\n0.001 2\n0.002 3\n"
+
+
+def _fake_slurm(bindir, left):
+    """squeue answering `left` for the time left, sbatch recording its arguments."""
+    bindir.mkdir()
+    for name, body in (("squeue", f'echo "{left}"'),
+                       ("sbatch", f'echo "$@" >> {bindir}/sbatch.calls; '
+                                  f'echo "COUNT=$DMPVALVE_JOB_COUNT" >> {bindir}/sbatch.calls')):
+        p = bindir / name
+        p.write_text(f"#!/bin/bash\n{body}\n")
+        p.chmod(p.stat().st_mode | stat.S_IXUSR)
+
+
+def test_slurm_template_resubmits_then_completes(straight, tiny_geometry, tmp_path):
+    """The job script under a fake Slurm: a job with 1 s left runs one piece and submits
+    itself again after this job; run again without Slurm it completes, with its figures."""
+    out = tmp_path / "slurm"
+    bindir = tmp_path / "bin"
+    _fake_slurm(bindir, "00:01")
+    env = mpi_env()
+    env.update(PATH=f"{bindir}:{env['PATH']}", SLURM_JOB_ID="4242", SLURM_NTASKS="1",
+               DMPVALVE_ROOT=ROOT, DMPVALVE_OUT=str(out), DMPVALVE_TIME=str(TIME),
+               DMPVALVE_PIECE=str(PIECE), DMPVALVE_LMP=LMP, DMPVALVE_PLUGIN=PLUGIN,
+               DMPVALVE_PYTHON=sys.executable, DMPVALVE_MPIRUN="mpirun --oversubscribe",
+               DMPVALVE_MARGIN="0",
+               DMPVALVE_VARS=" ".join(VARS + [f"geom={tiny_geometry}"]))
+    script = os.path.join(ROOT, "examples", "cluster", "valve_job.slurm")
+    res = subprocess.run(["bash", script], env=env, capture_output=True, text=True,
+                         timeout=600)
+    assert res.returncode == 0, res.stdout + res.stderr
+    calls = (bindir / "sbatch.calls").read_text()
+    assert "--dependency=afterany:4242" in calls and script in calls and "COUNT=2" in calls
+    assert state(out)["pieces"] == 1
+    # the next job: no Slurm here, so plain mpirun on one rank, through to the figures
+    for k in ("SLURM_JOB_ID", "SLURM_NTASKS"):
+        env.pop(k)
+    env["DMPVALVE_NP"] = "1"
+    res = subprocess.run(["bash", script], env=env, capture_output=True, text=True,
+                         timeout=600)
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert_same_outputs(straight, out)
+    assert (out / "valve_summary.csv").exists() and (out / "valve_series.png").exists()
+
+
+def test_template_refuses_a_missing_plugin(tmp_path):
+    env = mpi_env()
+    env.update(DMPVALVE_ROOT=ROOT, DMPVALVE_OUT=str(tmp_path), DMPVALVE_PLUGIN="/nonexistent.so")
+    res = subprocess.run(["bash", os.path.join(ROOT, "examples", "cluster", "valve_job.slurm")],
+                         env=env, capture_output=True, text=True, timeout=60)
+    assert res.returncode == 2 and "build it on the login node" in res.stderr
