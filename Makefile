@@ -3,13 +3,18 @@
 #   make test   set up, build, run every test (ctest, pytest, lmp decks)
 PY      := /usr/bin/python3
 BUILD   := build
+CACHE   := $(or $(DMPVALVE_CACHE),$(HOME)/.cache/dmpvalve)
+# the second host: LAMMPS 4 Feb 2025 (Debian trixie's source), what clusters run
+BUILD25 := build-2025
+L25_SRC := $(CACHE)/lammps-2025
+L25_BIN := $(CACHE)/lammps-2025-build
 RESULTS := results
 NPROC   := $(shell nproc)
 export OMPI_ALLOW_RUN_AS_ROOT := 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export OMP_NUM_THREADS := 1
 
-.PHONY: all setup build peer test test-unit test-python run run-quick sweep validation bench bench-valve clean format
+.PHONY: all setup build peer host-2025 build-2025 test test-unit test-python test-2025 test-unit-2025 test-python-2025 run run-quick sweep validation bench bench-valve clean format
 
 all: build
 
@@ -27,13 +32,38 @@ build: setup $(BUILD)/CMakeCache.txt
 peer: setup
 	@bash bench/build_peer.sh >/dev/null
 
+# LAMMPS 4 Feb 2025 with PLUGIN, PYTHON, MOLECULE, EXTRA-PAIR and SPH, from Debian
+# trixie's source package (checked against its Sources index, Debian patches applied),
+# cached like the peer (~15 min once), and the plugin and unit tests built against it
+host-2025: setup
+	@bash scripts/build_lammps_2025.sh >/dev/null
+
+$(BUILD25)/CMakeCache.txt: | host-2025
+	cmake -S . -B $(BUILD25) -DCMAKE_BUILD_TYPE=Release -DLAMMPS_SOURCE_DIR=$(L25_SRC) \
+	    -DLAMMPS_LIBRARY=$(L25_BIN)/liblammps.so
+
+build-2025: host-2025 $(BUILD25)/CMakeCache.txt
+	cmake --build $(BUILD25) -j$(NPROC)
+
 test-unit: build
 	cd $(BUILD) && ctest --output-on-failure
 
 test-python: build peer
 	$(PY) -m pytest -q tests/python
 
-test: test-unit test-python
+# the same unit tests and pytest suite with LAMMPS 2025's lmp, liblammps and Python
+# module, and the plugin of build-2025 (tests/python/conftest.py: DMPVALVE_LMP)
+ENV_2025 := DMPVALVE_LMP=$(L25_BIN)/lmp DMPVALVE_PLUGIN=$(abspath $(BUILD25))/dmpvalveplugin.so \
+            PYTHONPATH=$(L25_SRC)/python
+test-unit-2025: build-2025
+	cd $(BUILD25) && ctest --output-on-failure
+
+test-python-2025: build build-2025
+	$(ENV_2025) $(PY) -m pytest -q tests/python
+
+test-2025: test-unit-2025 test-python-2025
+
+test: test-unit test-python test-unit-2025 test-python-2025
 
 # The main job: the valve scene (inputs/valve.in, small preset, one
 # contraction cycle of 3 s) on all cores, then its figures (velocity field,
@@ -90,4 +120,4 @@ format:
 	clang-format -i src-plugin/*.cpp src-plugin/*.h tests/unit/*.cpp
 
 clean:
-	rm -rf $(BUILD) $(RESULTS)
+	rm -rf $(BUILD) $(BUILD25) $(RESULTS)

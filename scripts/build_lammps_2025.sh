@@ -81,4 +81,8 @@ if [ ! -x "$BUILD/lmp" ] || [ ! -f "$BUILD/liblammps.so" ]; then
   cmake --build "$BUILD" -j"$(nproc)" >"$BUILD.build.log" 2>&1 \
     || die "build failed, see $BUILD.build.log"
 fi
+# LAMMPS's Python module used in place (PYTHONPATH=$SRC/python) loads the liblammps.so
+# that sits beside it, as 'make install-python' would put it: no LD_LIBRARY_PATH, which
+# would also capture Debian's lmp (both libraries are liblammps.so.0)
+ln -sfn "$BUILD/liblammps.so" "$SRC/python/lammps/liblammps.so"
 echo "$BUILD/lmp"

@@ -53,13 +53,8 @@ def dmp_load(capsule, plugin):
                     "(and -var dmp_root /path/to/dmpvalve when running from elsewhere)")
     path = os.path.abspath(plugin)
 
-    lib.lammps_config_has_package.restype = ctypes.c_int
-    lib.lammps_config_has_package.argtypes = [ctypes.c_char_p]
-    if lib.lammps_config_has_package(b"PLUGIN"):
-        # the deck runs 'plugin load' itself: a command issued from here
-        # would overwrite the input line LAMMPS is substituting right now
-        say(f"dmpvalve: this LAMMPS has the PLUGIN package: plugin load {path}")
-        return "plugin"
+    # opened here on either route: a library built for another LAMMPS fails
+    # here with its undefined symbol, where 'plugin load' would only log it
     try:
         so = ctypes.CDLL(path)
     except OSError as exc:
@@ -69,6 +64,14 @@ def dmp_load(capsule, plugin):
         register = so.dmpvalve_register
     except AttributeError:
         return fail(f"'{path}' is not the dmpvalve plugin (no dmpvalve_register)")
+
+    lib.lammps_config_has_package.restype = ctypes.c_int
+    lib.lammps_config_has_package.argtypes = [ctypes.c_char_p]
+    if lib.lammps_config_has_package(b"PLUGIN"):
+        # the deck runs 'plugin load' itself: a command issued from here
+        # would overwrite the input line LAMMPS is substituting right now
+        say(f"dmpvalve: this LAMMPS has the PLUGIN package: plugin load {path}")
+        return "plugin"
     so.dmpvalve_lammps_version.restype = ctypes.c_char_p
     so.dmpvalve_version.restype = ctypes.c_char_p
     register.restype = ctypes.c_int

@@ -40,11 +40,13 @@ def run_lmp(deck, variables=None, nprocs=1, lmp=None, cwd=ROOT, check=True, time
     lmp and plugin default to the suite's (DMPVALVE_LMP, DMPVALVE_PLUGIN); env adds
     environment variables."""
     cmd = [lmp or LMP, "-in", deck, "-log", "none", "-var", "dmp_root", ROOT]
+    variables = dict(variables or {})
+    # lmp takes the first -var of a name: the test's own dmp_plugin comes before the suite's
+    if plugin is None and "DMPVALVE_PLUGIN" in os.environ:
+        plugin = PLUGIN
     if plugin is not None:
-        cmd += ["-var", "dmp_plugin", plugin]
-    elif "DMPVALVE_PLUGIN" in os.environ:
-        cmd += ["-var", "dmp_plugin", PLUGIN]
-    for k, v in (variables or {}).items():
+        variables.setdefault("dmp_plugin", plugin)
+    for k, v in variables.items():
         cmd += ["-var", k, str(v)]
     if nprocs > 1:
         cmd = ["mpirun", "--oversubscribe", "-np", str(nprocs)] + cmd

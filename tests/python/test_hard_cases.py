@@ -124,7 +124,8 @@ SPH_BOX = SETUP + FIXES.replace("fix integrate fluid dmp/sph",
 
 @pytest.mark.parametrize("change, words", [
     ("set atom 7 d_rho 2200", "above maxdev 0.5"),
-    ("set atom 9 d_rho 1e400", "atom 9 (type 1) has density inf"),
+    # inf by arithmetic: LAMMPS 2025 refuses the literal 1e400 in set
+    ("variable inf atom 1e300*1e300\nset atom 9 d_rho v_inf", "atom 9 (type 1) has density inf"),
     ("velocity all set 60 0 0 units box", "is above the acoustic limit"),
 ])
 @pytest.mark.parametrize("nprocs", [1, 2])

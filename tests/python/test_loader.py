@@ -5,14 +5,20 @@ import numpy as np
 import pytest
 
 from analysis.validate import read_dump
-from conftest import PEER_LMP, ROOT, run_lmp
+from conftest import ON_DEBIAN_LMP, PEER_LMP, ROOT, run_lmp
 
 DECK = os.path.join(ROOT, "inputs", "validation", "poiseuille.in")
 
 
 def test_python_route_registers_the_styles(plugin_built, tmp_path):
+    """Debian's lmp (PYTHON, no PLUGIN): direct registration; LAMMPS 2025 (both): the
+    loader answers 'plugin' and the deck runs plugin load."""
     res = run_lmp(DECK, dict(res=10, out=tmp_path))
-    assert "direct registration" in res.stdout
+    if ON_DEBIAN_LMP:
+        assert "direct registration" in res.stdout
+    else:
+        assert "this LAMMPS has the PLUGIN package: plugin load" in res.stdout
+        assert "Loading plugin: SPH: Lucy kernel" in res.stdout
     assert "POISEUILLE res=10" in res.stdout
 
 
@@ -43,8 +49,11 @@ def test_a_library_that_is_not_the_plugin_is_refused(plugin_built, tmp_path):
     assert "ERROR: dmpvalve loader: cannot open" in res.stdout
 
 
-needs_peer = pytest.mark.skipif(not os.path.isfile(PEER_LMP),
-                                reason="LAMMPS with PLUGIN not built (make peer)")
+# the peer is LAMMPS 2021 with PLUGIN and without PYTHON: the plain plugin route, in the
+# Debian pass (the 2025 pass tests that route in test_lammps_versions.py)
+needs_peer = pytest.mark.skipif(not (os.path.isfile(PEER_LMP) and ON_DEBIAN_LMP),
+                                reason="LAMMPS 2021 with PLUGIN not built (make peer), or "
+                                       "not the Debian pass")
 
 
 @needs_peer
