@@ -42,9 +42,44 @@ def frame_steps(dump):
     return [int(lines[k + 1]) for k, ln in enumerate(lines) if ln == "ITEM: TIMESTEP"]
 
 
+def session_members(sid):
+    """Live processes of session sid (mpirun puts each rank in a process group of its own,
+    so killing the job's group is not enough: a batch system ends the whole session)."""
+    pids = []
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat") as fh:
+                fields = fh.read().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[3]) == sid and fields[0] != "Z":     # session id, not a zombie
+            pids.append(int(entry))
+    return pids
+
+
+def kill_session(sid, timeout=30):
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        pids = session_members(sid)
+        if not pids:
+            return
+        for pid in pids:
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        time.sleep(0.05)
+    raise AssertionError(f"processes of session {sid} survive SIGKILL: {session_members(sid)}")
+
+
 def state(out):
     with open(os.path.join(out, "job", "state.json")) as fh:
         return json.load(fh)
+
+
+MPI2 = ("--np", "2", "--mpirun", "mpirun --oversubscribe")
 
 
 @pytest.fixture(scope="module")
@@ -52,6 +87,13 @@ def straight(plugin_built, tiny_geometry, tmp_path_factory):
     """The reference: the same pieces, never interrupted."""
     out = tmp_path_factory.mktemp("straight")
     run_job(out, "--var", f"geom={tiny_geometry}")
+    return out
+
+
+@pytest.fixture(scope="module")
+def straight_np2(plugin_built, tiny_geometry, tmp_path_factory):
+    out = tmp_path_factory.mktemp("straight_np2")
+    run_job(out, "--var", f"geom={tiny_geometry}", *MPI2)
     return out
 
 
@@ -75,9 +117,16 @@ def test_pieces_make_one_run(straight):
     assert times == sorted(set(times)) and times[-1] <= TIME * (1 + 1e-5)
 
 
-def test_killed_mid_piece_and_resumed_is_the_uninterrupted_run(straight, tiny_geometry, tmp_path):
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_killed_mid_piece_and_resumed_is_the_uninterrupted_run(request, tiny_geometry, tmp_path,
+                                                               nprocs):
+    """SIGKILL to the whole job (driver, mpirun, every rank: the session) while the third
+    piece writes frames; started again, it cuts them and gives the uninterrupted run's
+    files."""
+    straight = request.getfixturevalue("straight" if nprocs == 1 else "straight_np2")
+    mpi = MPI2 if nprocs == 2 else ()
     out = tmp_path / "killed"
-    proc = subprocess.Popen(job_cmd(out, "--var", f"geom={tiny_geometry}"), cwd=ROOT,
+    proc = subprocess.Popen(job_cmd(out, "--var", f"geom={tiny_geometry}", *mpi), cwd=ROOT,
                             env=mpi_env(), stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL, start_new_session=True)
     dump = out / "valve.dump"
@@ -93,25 +142,28 @@ def test_killed_mid_piece_and_resumed_is_the_uninterrupted_run(straight, tiny_ge
             if s and s["pieces"] == 2 and dump.exists():
                 steps = frame_steps(dump)
                 if steps and steps[-1] > s["step"]:
-                    os.killpg(proc.pid, signal.SIGKILL)
+                    kill_session(proc.pid)
                     killed_at = (s["step"], steps[-1])
                     break
             time.sleep(0.01)
     finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
+        kill_session(proc.pid)
         proc.wait()
     assert killed_at, "the job ended before it could be killed mid-piece"
     assert state(out)["pieces"] == 2
-    run_job(out, "--var", f"geom={tiny_geometry}")
+    run_job(out, "--var", f"geom={tiny_geometry}", *mpi)
     assert state(out)["pieces"] == 4
     assert_same_outputs(straight, out)
 
 
 def test_wall_time_stop_then_resubmit(straight, tiny_geometry, tmp_path):
+    """A wall time of 1.5 pieces (as the uninterrupted run measured its first one): the
+    first piece starts, the second would not fit (the driver has used a piece and expects
+    another), so it stops with exit 3 and the next job finishes the run."""
     out = tmp_path / "walltime"
-    first = run_job(out, "--var", f"geom={tiny_geometry}", "--walltime", "0.5", "--margin", "0",
-                    check=False)
+    wall = 1.5 * state(straight)["piece_wall"][0]
+    first = run_job(out, "--var", f"geom={tiny_geometry}", "--walltime", f"{wall:.3f}",
+                    "--margin", "0", check=False)
     assert first.returncode == valve_job.RESUBMIT, first.stdout + first.stderr
     assert state(out)["pieces"] == 1          # one piece, then no time for the next
     run_job(out, "--var", f"geom={tiny_geometry}")
