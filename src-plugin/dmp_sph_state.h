@@ -19,7 +19,11 @@
 
 #include "atom.h"
 
+#include <string>
+#include <vector>
+
 namespace LAMMPS_NS {
+class Fix;
 namespace DMP {
 
   // Indices into Atom::dvector / Atom::darray, looked up once per run;
@@ -52,6 +56,37 @@ namespace DMP {
   int pack_rho_vest(Atom *atom, const SPHStateIndex &s, int n, const int *list, double *buf);
   void unpack_rho_vest(Atom *atom, const SPHStateIndex &s, int n, int first, const double *buf);
   static constexpr int RHO_VEST_SIZE = 4;
+
+  // stops, before a run, when the restart file just read holds per-atom
+  // values of a fix property/atom that no fix of that ID took back while
+  // another fix property/atom (the SPH state under a new ID) started from
+  // zero: the restart's densities and velocity estimates would be lost
+  void check_restart_state(LAMMPS *lmp, const char *caller);
+
+  // IDs of the restart file's global fix entries of this style (empty when
+  // no restart file was read, or its lists were already consumed by a run)
+  std::vector<std::string> restart_global_ids(LAMMPS *lmp, const char *style);
+
+  // at init: stops when one of those IDs is not defined again with the same
+  // style, so the state the restart file holds for it (the fix's clock,
+  // its velocity-estimate flag) would be dropped without a word
+  void check_restart_ids(LAMMPS *lmp, Fix *self, const std::vector<std::string> &ids,
+                         const char *what);
+
+  // stops under a unit style whose force unit is not mass*distance/time^2
+  // (force->ftm2v != 1: real, metal, electron): the SPH forces are computed
+  // without conversion, so there they would be a fluid of another c0 and mu
+  void check_force_units(LAMMPS *lmp, const char *caller);
+
+  // per type t: bit 1 set if type t has atoms in fluid_groupbit, bit 2 if it
+  // has atoms at all (summed over all ranks)
+  std::vector<int> type_presence(LAMMPS *lmp, int fluid_groupbit);
+
+  // stops when a neigh_modify exclude (type, group or molecule) removes
+  // pairs of this style's type pairs (computed[i][j], i <= j, types with
+  // takes_part[t]) that involve fluid particles (atoms in fluid_groupbit)
+  void check_exclusions(LAMMPS *lmp, const char *caller, int **computed, const int *takes_part,
+                        int fluid_groupbit, const std::vector<int> &presence);
 
   inline double *state_rho(Atom *atom, const SPHStateIndex &s) { return atom->dvector[s.rho]; }
   inline double *state_drho(Atom *atom, const SPHStateIndex &s) { return atom->dvector[s.drho]; }

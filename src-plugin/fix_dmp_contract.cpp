@@ -20,11 +20,14 @@
 
 #include "fix_dmp_contract.h"
 
+#include "dmp_sph_state.h"
+
 #include "atom.h"
 #include "comm.h"
 #include "error.h"
 #include "group.h"
 #include "math_const.h"
+#include "modify.h"
 #include "respa.h"
 #include "update.h"
 #include "utils.h"
@@ -67,6 +70,13 @@ FixDMPContract::FixDMPContract(LAMMPS *lmp, int narg, char **arg) :
                  id, key, arg[6 + 2 * s]);
     sec_bit[s] = group->bitmask[sec_group[s]];
   }
+  if (sec_group[0] == sec_group[1])
+    error->all(FLERR,
+               "fix {} dmp/contract: section1 and section2 are the same group '{}': its atoms "
+               "would be pulled in both halves of every cycle, with no alternation; give the "
+               "two flexible sections their own groups (e.g. 'group flex1 molecule 2' and "
+               "'group flex2 molecule 3')",
+               id, arg[6]);
 
   int iarg = 9;
   while (iarg < narg) {
@@ -117,6 +127,8 @@ FixDMPContract::FixDMPContract(LAMMPS *lmp, int narg, char **arg) :
   restored_time = -1.0;
   ilevel_respa = 0;
   respa_level_support = 1; // fix_modify respa N moves the force to level N
+  // a restart file read before this fix: its dmp/contract clocks must come back under their IDs
+  restart_ids = DMP::restart_global_ids(lmp, "dmp/contract");
 }
 
 int FixDMPContract::setmask()
@@ -138,6 +150,44 @@ void FixDMPContract::init()
                  "fix {} dmp/contract: section {} group '{}' has no atoms in the fix "
                  "group '{}'",
                  id, s + 1, group->names[sec_group[s]], group->names[igroup]);
+  }
+  if (!restart_ids.empty()) {
+    DMP::check_restart_ids(lmp, this, restart_ids, "its contraction clock");
+    restart_ids.clear();
+  }
+
+  // an atom in both sections would be pulled in both halves of the cycle
+  const int both = sec_bit[0] | sec_bit[1] | groupbit;
+  bigint mine = 0, nboth = 0;
+  for (int i = 0; i < atom->nlocal; i++)
+    if ((atom->mask[i] & both) == both) mine++;
+  MPI_Allreduce(&mine, &nboth, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  if (nboth > 0)
+    error->all(FLERR,
+               "fix {} dmp/contract: {} atoms of the fix group are in both section1 group '{}' "
+               "and section2 group '{}': they would be pulled in both halves of every cycle; "
+               "make the sections disjoint (e.g. 'group flex2 subtract flex2 flex1')",
+               id, nboth, group->names[sec_group[0]], group->names[sec_group[1]]);
+
+  // the force acts through the integrator that moves the wall: on atoms no fix integrates
+  // (a flexible wall without its fix nve) it would do nothing. Without any integrator at all
+  // nothing moves anyway (a force test), and the force is still reported
+  int moved = 0;
+  for (int k = 0; k < modify->nfix; k++)
+    if (modify->fix[k]->time_integrate) moved |= modify->fix[k]->groupbit;
+  for (int s = 0; s < 2 && moved; s++) {
+    const int bits = sec_bit[s] | groupbit;
+    bigint idle = 0, nidle = 0;
+    for (int i = 0; i < atom->nlocal; i++)
+      if ((atom->mask[i] & bits) == bits && !(atom->mask[i] & moved)) idle++;
+    MPI_Allreduce(&idle, &nidle, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+    if (nidle > 0)
+      error->all(FLERR,
+                 "fix {} dmp/contract: {} of the {} atoms of section {} (group '{}') in the fix "
+                 "group are moved by no time integrator, so the contraction force on them "
+                 "would do nothing; integrate the flexible wall (e.g. 'fix lsm flexible nve'), "
+                 "or leave its fixed atoms (anchors) out of the fix group",
+                 id, nidle, sec_count[s], s + 1, group->names[sec_group[s]]);
   }
 
   // run_style respa: the contraction changes over a cycle, not a sub-step, so it belongs

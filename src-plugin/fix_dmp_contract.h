@@ -17,6 +17,9 @@ FixStyle(dmp/contract,FixDMPContract);
 
 #    include "fix.h"
 
+#    include <string>
+#    include <vector>
+
 namespace LAMMPS_NS {
 
 class FixDMPContract : public Fix {
@@ -49,6 +52,7 @@ class FixDMPContract : public Fix {
   double time_offset;   // restarted runs: saved time - LAMMPS's time at the restart
   double restored_time; // time from a restart file, until the first setup uses it
   int ilevel_respa;     // run_style respa: the level the force is added at (outermost)
+  std::vector<std::string> restart_ids; // dmp/contract entries of a restart file read before us
   double current_time() const;
 };
 

@@ -31,7 +31,9 @@
 #include "force.h"
 #include "group.h"
 #include "memory.h"
+#include "modify.h"
 #include "pair.h"
+#include "pair_hybrid.h"
 #include "respa.h"
 #include "update.h"
 #include "utils.h"
@@ -53,13 +55,29 @@ enum { DTLIMIT_ERROR, DTLIMIT_WARN, DTLIMIT_NONE };
 // kernel support radius (Monaghan 1992 with h = the support; doc/fix_dmp_sph.md)
 static constexpr double CFL_MAX = 0.25;
 
+// factor of the viscous time-step rule dt <= VISC_MAX h^2 / nu, nu = mu/rho0, h the kernel
+// support. Measured here (2D periodic shear flow on a square lattice, dx = 1e-4 m, h = 2.5 dx,
+// nu = 1e-6 m^2/s, c0 small enough for the acoustic rule not to bind): stable at 1.6 times
+// the decks' 0.125 (h/2)^2/nu = 0.03125 h^2/nu, unstable from 1.7 times; 0.05 is 1.6 times
+static constexpr double VISC_MAX = 0.05;
+
+namespace {
+// the sub-styles of pair_style hybrid (protected in PairHybrid), through pointers to members
+// formed in a derived class
+struct HybridStyles : public PairHybrid {
+  static int count(PairHybrid *p) { return p->*(&HybridStyles::nstyles); }
+  static Pair **list(PairHybrid *p) { return p->*(&HybridStyles::styles); }
+};
+} // namespace
+
 /* ---------------------------------------------------------------------- */
 
 FixDMPSPH::FixDMPSPH(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), stationary(0), vest_mode(VEST_INIT), vest_ready(0),
     density(DENSITY_PREDICT), check_every(100), maxdev(0.5), dtlimit(DTLIMIT_ERROR),
     drho_old(nullptr), dtv(0.0), dtf(0.0), pair_rho0(nullptr), h_crit(0.0), c_crit(0.0),
-    dt_warned(0), nlevels_respa(0), step_respa(nullptr)
+    hv_crit(0.0), nu_crit(0.0), iv_crit(0), jv_crit(0), dt_warned(0), nlevels_respa(0),
+    step_respa(nullptr)
 {
   int iarg = 3;
   while (iarg < narg) {
@@ -114,6 +132,8 @@ FixDMPSPH::FixDMPSPH(LAMMPS *lmp, int narg, char **arg) :
   nevery = check_every > 0 ? check_every : 1; // end_of_step: the stability checks
   restart_global = 1; // carries vest_ready, so a restart keeps vest bit for bit
   state = DMP::find_sph_state(lmp, "fix dmp/sph");
+  // a restart file read before this fix: its dmp/sph entries must come back under their IDs
+  restart_ids = DMP::restart_global_ids(lmp, "dmp/sph");
 
   // drho_old lives from initial to final integrate, across atom migration
   FixDMPSPH::grow_arrays(atom->nmax);
@@ -173,6 +193,10 @@ void FixDMPSPH::init()
 {
   state = DMP::find_sph_state(lmp, "fix dmp/sph");
   DMP::check_masses(lmp, "fix dmp/sph");
+  if (!restart_ids.empty()) {
+    DMP::check_restart_ids(lmp, this, restart_ids, "whether its velocity estimate is set");
+    restart_ids.clear();
+  }
   reset_dt();
   nlevels_respa = 0;
   step_respa = nullptr;
@@ -182,7 +206,119 @@ void FixDMPSPH::init()
     step_respa = respa->step;
   }
   find_pair_limits();
+  check_integrators();
+  check_group_types();
+  check_respa_level();
   check_timestep(0.0);
+}
+
+/* ----------------------------------------------------------------------
+   no atom of the group may be integrated by another fix dmp/sph (its
+   density would advance twice), nor, for a moving fix, by any other time
+   integrator (fix nve, fix move, ...: both would move it). LAMMPS itself
+   only warns about the second; the run then goes on at twice the speed
+------------------------------------------------------------------------- */
+
+void FixDMPSPH::check_integrators()
+{
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  for (int k = 0; k < modify->nfix; k++) {
+    Fix *other = modify->fix[k];
+    if (other == this) continue;
+    auto *sph = dynamic_cast<FixDMPSPH *>(other);
+    if (!sph && (stationary || !other->time_integrate)) continue;
+    bigint mine = 0, both = 0;
+    for (int i = 0; i < nlocal; i++)
+      if ((mask[i] & groupbit) && (mask[i] & other->groupbit)) mine++;
+    MPI_Allreduce(&mine, &both, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+    if (both == 0) continue;
+    if (sph) {
+      error->all(FLERR,
+                 "fix {} dmp/sph: {} atoms of its group '{}' are also in the group '{}' of fix "
+                 "{} dmp/sph: their density would be advanced twice per step{}; give every SPH "
+                 "particle exactly one fix dmp/sph (e.g. 'group walls subtract all fluid')",
+                 id, both, group->names[igroup], group->names[other->igroup], other->id,
+                 (!stationary && !sph->is_stationary()) ? ", their positions and velocities too"
+                                                        : "");
+    } else
+      error->all(FLERR,
+                 "fix {} dmp/sph: {} atoms of its group '{}' are also integrated by fix {} "
+                 "({}, group '{}'): both would move them every step. Give the other fix a group "
+                 "without the SPH fluid (e.g. 'group solid subtract all fluid'), or, for SPH "
+                 "particles it moves (a wall under fix move), use 'fix ... dmp/sph stationary' "
+                 "on them",
+                 id, both, group->names[igroup], other->id, other->style,
+                 group->names[other->igroup]);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   a moving fix integrates SPH particles: an atom of a type without an
+   equation of state in pair_style dmp/sph (a solid) would be moved as
+   fluid and taken for fluid by dmp/fsi and the mirror walls
+------------------------------------------------------------------------- */
+
+void FixDMPSPH::check_group_types()
+{
+  if (stationary || !pair_rho0) return;
+  const int *mask = atom->mask;
+  const int *type = atom->type;
+  bigint mine = 0, nbad = 0;
+  int first = -1;
+  for (int i = 0; i < atom->nlocal; i++)
+    if ((mask[i] & groupbit) && !(pair_rho0[type[i]] > 0.0)) {
+      if (first < 0) first = i;
+      mine++;
+    }
+  MPI_Allreduce(&mine, &nbad, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  if (nbad == 0) return;
+  // the lowest rank with such an atom names it
+  int me = mine ? comm->me : comm->nprocs, owner = 0;
+  MPI_Allreduce(&me, &owner, 1, MPI_INT, MPI_MIN, world);
+  double info[2] = {0.0, 0.0};
+  if (comm->me == owner) {
+    info[0] = (double)atom->tag[first];
+    info[1] = (double)type[first];
+  }
+  MPI_Bcast(info, 2, MPI_DOUBLE, owner, world);
+  error->all(FLERR,
+             "fix {} dmp/sph: {} atoms of its group '{}' (atom {} of type {}, ...) have a type "
+             "without an equation of state in pair_style dmp/sph (no 'pair_coeff {} {} rho0 c0 "
+             "mu h' line of dmp/sph): fix dmp/sph moves SPH particles, and dmp/fsi would take "
+             "these for fluid; move solids with another integrator (LSM bodies: fix nve) and "
+             "give fix dmp/sph the fluid group only",
+             id, nbad, group->names[igroup], (tagint)info[0], (int)info[1], (int)info[1],
+             (int)info[1]);
+}
+
+/* ----------------------------------------------------------------------
+   run_style respa: dmp/sph on the outermost level, where the density and
+   the velocity estimate are advanced
+------------------------------------------------------------------------- */
+
+void FixDMPSPH::check_respa_level()
+{
+  if (nlevels_respa == 0) return;
+  auto *respa = dynamic_cast<Respa *>(update->integrate);
+  Pair *sph = force->pair_match("dmp/sph", 0);
+  if (!respa || !sph) return;
+  int level = respa->level_pair;
+  auto *hybrid = dynamic_cast<PairHybrid *>(force->pair);
+  if (hybrid && respa->nhybrid_styles > 0) {
+    Pair **styles = HybridStyles::list(hybrid);
+    const int n = std::min(HybridStyles::count(hybrid), respa->nhybrid_styles);
+    for (int m = 0; m < n; m++)
+      if (styles[m] == sph) level = respa->hybrid_level[m];
+  }
+  if (level >= 0 && level != nlevels_respa - 1)
+    error->all(FLERR,
+               "fix {} dmp/sph: run_style respa computes pair_style dmp/sph on level {} of {}, "
+               "but it belongs on the outermost level, {}: the density and the velocity "
+               "estimate are advanced with the outer step. Put the springs (bonds) on the inner "
+               "levels and the pair styles on the outer one, e.g. 'run_style respa 2 4 bond 1 "
+               "pair 2' (under pair_style hybrid: 'hybrid' with level {} for dmp/sph)",
+               id, level + 1, nlevels_respa, nlevels_respa, nlevels_respa);
 }
 
 /* ----------------------------------------------------------------------
@@ -193,6 +329,8 @@ void FixDMPSPH::find_pair_limits()
 {
   pair_rho0 = nullptr;
   h_crit = c_crit = 0.0;
+  hv_crit = nu_crit = 0.0;
+  iv_crit = jv_crit = 0;
   Pair *pair = force->pair_match("dmp/sph", 0);
   if (!pair) return;
   int dim = 0;
@@ -209,6 +347,21 @@ void FixDMPSPH::find_pair_limits()
         c_crit = c;
       }
     }
+  // the viscous rule: nu = mu / rho0 with the smaller rho0 of the two types
+  auto **mu = (double **)pair->extract("mu", dim);
+  if (!mu) return;
+  for (int i = 1; i <= ntypes; i++)
+    for (int j = i; j <= ntypes; j++) {
+      const double r0 = std::min(pair_rho0[i], pair_rho0[j]);
+      if (!(cut[i][j] > 0.0) || !(r0 > 0.0) || !(mu[i][j] > 0.0)) continue;
+      const double nu = mu[i][j] / r0;
+      if (nu_crit == 0.0 || cut[i][j] * cut[i][j] / nu < hv_crit * hv_crit / nu_crit) {
+        hv_crit = cut[i][j];
+        nu_crit = nu;
+        iv_crit = i;
+        jv_crit = j;
+      }
+    }
 }
 
 /* ----------------------------------------------------------------------
@@ -219,14 +372,25 @@ void FixDMPSPH::find_pair_limits()
 
 void FixDMPSPH::check_timestep(double vmax)
 {
-  if (dtlimit == DTLIMIT_NONE || c_crit <= 0.0 || stationary) return;
-  const double limit = CFL_MAX * h_crit / (c_crit + vmax);
-  if (update->dt <= limit) return;
-  const std::string msg = fmt::format(
-      "fix {} dmp/sph: timestep {:.6g} is above the acoustic limit {} h/(c0 + |v|max) = {:.6g} "
-      "(h = {:.6g}, c0 = {:.6g}, |v|max = {:.6g}); reduce the timestep (inputs/valve.in: -var "
-      "cfl, default 0.1); 'dtlimit warn' reports it and goes on",
-      id, update->dt, CFL_MAX, limit, h_crit, c_crit, vmax);
+  if (dtlimit == DTLIMIT_NONE || stationary) return;
+  std::string msg;
+  const double limit = (c_crit > 0.0) ? CFL_MAX * h_crit / (c_crit + vmax) : 0.0;
+  const double vlimit = (nu_crit > 0.0) ? VISC_MAX * hv_crit * hv_crit / nu_crit : 0.0;
+  if (c_crit > 0.0 && update->dt > limit)
+    msg = fmt::format(
+        "fix {} dmp/sph: timestep {:.6g} is above the acoustic limit {} h/(c0 + |v|max) = "
+        "{:.6g} (h = {:.6g}, c0 = {:.6g}, |v|max = {:.6g}); reduce the timestep (the decks use "
+        "0.1 h/c0); 'dtlimit warn' reports it and goes on",
+        id, update->dt, CFL_MAX, limit, h_crit, c_crit, vmax);
+  else if (nu_crit > 0.0 && update->dt > vlimit)
+    msg = fmt::format(
+        "fix {} dmp/sph: timestep {:.6g} is above the viscous limit {} h^2/nu = {:.6g} of the "
+        "dmp/sph pair {} {} (h = {:.6g}, nu = mu/rho0 = {:.6g}), above which the viscous term "
+        "is unstable; reduce the timestep (the decks use 0.125 (h/2)^2/nu), or check mu: it "
+        "is the dynamic viscosity (Pa s in units si, 0.0035 for blood; 3.5 would be its value "
+        "in cP); 'dtlimit warn' reports it and goes on",
+        id, update->dt, VISC_MAX, vlimit, iv_crit, jv_crit, hv_crit, nu_crit);
+  if (msg.empty()) return;
   if (dtlimit == DTLIMIT_ERROR) error->all(FLERR, msg);
   if (comm->me == 0 && !dt_warned) error->warning(FLERR, msg);
   dt_warned = 1;
@@ -240,6 +404,17 @@ void FixDMPSPH::check_timestep(double vmax)
 ------------------------------------------------------------------------- */
 
 void FixDMPSPH::end_of_step()
+{
+  check_state(0);
+}
+
+/* ----------------------------------------------------------------------
+   the checks of end_of_step, also at the start of every run (at_start):
+   a density far from rho0 there is a wrong initial state, not yet an
+   instability
+------------------------------------------------------------------------- */
+
+void FixDMPSPH::check_state(int at_start)
 {
   const int nlocal = atom->nlocal;
   const int *mask = atom->mask;
@@ -287,6 +462,15 @@ void FixDMPSPH::end_of_step()
         (all.value >= 1e300)
             ? std::string("a position, velocity or density that is not finite")
             : fmt::format("|rho/rho0 - 1| = {:.3g} above maxdev {:g}", all.value, maxdev);
+    if (at_start)
+      error->all(FLERR,
+                 "fix {} dmp/sph: at the start of the run (step {}) atom {} (type {}) has density "
+                 "{:.6g} (rho0 {:.6g}) and speed {:.6g}: {}. Set the initial density near rho0 "
+                 "('set group {} d_rho {:.6g}', or the data file's dmp_sph_state section; rho0 "
+                 "and d_rho in the same units), raise 'maxdev' if such a compression is meant, "
+                 "or, if an earlier run left it so, reduce the timestep",
+                 id, update->ntimestep, (tagint)info[0], (int)info[4], info[1], info[2], info[3],
+                 why, group->names[igroup], info[2]);
     error->all(FLERR,
                "fix {} dmp/sph: at step {} atom {} (type {}) has density {:.6g} (rho0 {:.6g}) "
                "and speed {:.6g}: {}. The integration is unstable (timestep {:.6g} too large "
@@ -338,6 +522,8 @@ void FixDMPSPH::setup_pre_force(int /*vflag*/)
                  id, bad_tag, bad_rho, group->names[igroup]);
     MPI_Barrier(world);
   }
+  // every particle of the group near rho0, finite, and dt within the limits at this speed
+  if (check_every > 0) check_state(1);
 
   if (stationary || vest_ready || vest_mode == VEST_KEEP) {
     vest_ready = 1;

@@ -18,6 +18,9 @@ FixStyle(dmp/sph,FixDMPSPH);
 #    include "dmp_sph_state.h"
 #    include "fix.h"
 
+#    include <string>
+#    include <vector>
+
 namespace LAMMPS_NS {
 
 class FixDMPSPH : public Fix {
@@ -56,8 +59,10 @@ class FixDMPSPH : public Fix {
   double *drho_old; // drho at the start of the step, from initial to final integrate
   double dtv, dtf;
   DMP::SPHStateIndex state;
-  double *pair_rho0;     // rest density per type of pair dmp/sph (nullptr: none)
-  double h_crit, c_crit; // h and c0 of the dmp/sph pair with the smallest h/c0
+  double *pair_rho0;       // rest density per type of pair dmp/sph (nullptr: none)
+  double h_crit, c_crit;   // h and c0 of the dmp/sph pair with the smallest h/c0
+  double hv_crit, nu_crit; // h and mu/rho0 of the dmp/sph pair with the smallest h^2/nu
+  int iv_crit, jv_crit;    // its types
   int dt_warned;
   int nlevels_respa;  // run_style respa levels (0: verlet)
   double *step_respa; // time step of each respa level
@@ -67,9 +72,15 @@ class FixDMPSPH : public Fix {
   void density_end(double dt);
   template <int VEST> void kick(double dthalf, double dtdrift);
 
+  std::vector<std::string> restart_ids; // dmp/sph entries of a restart file read before us
+
   int keyword_choice(int narg, char **arg, int iarg, std::initializer_list<const char *> names);
   void find_pair_limits();
   void check_timestep(double vmax);
+  void check_state(int at_start);
+  void check_integrators();
+  void check_group_types();
+  void check_respa_level();
 };
 
 } // namespace LAMMPS_NS

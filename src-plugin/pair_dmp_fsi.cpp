@@ -52,6 +52,7 @@ PairDMPFSI::PairDMPFSI(LAMMPS *lmp) : Pair(lmp)
   comm_reverse = DMP::WallMirror::REVERSE_SIZE;
   kwall = rstar = mu = hvisc = rcrep_sq = gradfac = cut = nullptr;
   takes_part = nullptr;
+  computed = nullptr;
   vest_groupbit = 0;
   noslip = NOSLIP_PLAIN;
   mirror = new DMP::WallMirror(lmp);
@@ -62,6 +63,7 @@ PairDMPFSI::~PairDMPFSI()
   delete mirror;
   if (allocated) {
     memory->destroy(takes_part);
+    memory->destroy(computed);
     memory->destroy(setflag);
     memory->destroy(cutsq);
     for (double **a : {kwall, rstar, mu, hvisc, rcrep_sq, gradfac, cut}) memory->destroy(a);
@@ -84,6 +86,9 @@ void PairDMPFSI::allocate()
   memory->create(gradfac, n + 1, n + 1, "pair:gradfac");
   memory->create(cut, n + 1, n + 1, "pair:cut");
   memory->create(takes_part, n + 1, "pair:takes_part");
+  memory->create(computed, n + 1, n + 1, "pair:computed");
+  for (int i = 0; i <= n; i++)
+    for (int j = 0; j <= n; j++) computed[i][j] = 0;
 }
 
 void PairDMPFSI::settings(int narg, char **arg)
@@ -151,11 +156,20 @@ void PairDMPFSI::init_style()
   state = DMP::find_sph_state(lmp, "pair_style dmp/fsi");
   DMP::check_masses(lmp, "pair_style dmp/fsi");
   vest_groupbit = DMP::moving_sph_groupbit(lmp);
+  // the viscous term is computed in mass*distance/time^2 (the repulsion, from the energy K,
+  // is in LAMMPS's force unit in any unit style)
+  bool viscous = false;
   for (int t = 1; t <= atom->ntypes; t++) {
     takes_part[t] = 0;
     for (int u = 1; u <= atom->ntypes; u++)
-      if (setflag[MIN(t, u)][MAX(t, u)]) takes_part[t] = 1;
+      if (setflag[MIN(t, u)][MAX(t, u)]) {
+        takes_part[t] = 1;
+        if (mu[MIN(t, u)][MAX(t, u)] > 0.0) viscous = true;
+      }
   }
+  if (viscous) DMP::check_force_units(lmp, "pair_style dmp/fsi (its viscous no-slip term)");
+  for (int i = 0; i <= atom->ntypes; i++)
+    for (int j = 0; j <= atom->ntypes; j++) computed[i][j] = 0;
   mirror->invalidate();
   neighbor->request(this, instance_me);
 }
@@ -172,7 +186,33 @@ double PairDMPFSI::init_one(int i, int j)
   gradfac[i][j] = DMP::lucy_gradfac(domain->dimension, hvisc[i][j]);
   cut[i][j] = MAX(rc, hvisc[i][j]);
   for (double **a : {kwall, rstar, mu, hvisc, rcrep_sq, gradfac, cut}) a[j][i] = a[i][j];
+  computed[i][j] = 1;
   return cut[i][j];
+}
+
+/* ----------------------------------------------------------------------
+   at a run start: this style couples fluid to solids, so no pair of it
+   may join two fluid types (they would get the wall repulsion and a second
+   viscous force on top of dmp/sph's), and neigh_modify exclude may not
+   remove its fluid-solid pairs
+------------------------------------------------------------------------- */
+
+void PairDMPFSI::setup()
+{
+  const std::vector<int> presence = DMP::type_presence(lmp, vest_groupbit);
+  const int n = atom->ntypes;
+  for (int i = 1; i <= n; i++)
+    for (int j = i; j <= n; j++)
+      if (computed[i][j] && (presence[i] & 1) && (presence[j] & 1))
+        error->all(FLERR,
+                   "pair_coeff {} {} for dmp/fsi: both types hold fluid particles (a moving fix "
+                   "dmp/sph integrates them), but dmp/fsi couples fluid to solid particles: "
+                   "these fluid pairs would get the wall repulsion and a second viscous force on "
+                   "top of dmp/sph's; give dmp/fsi the fluid-solid pairs only (e.g. 'pair_coeff "
+                   "1 3 dmp/fsi ...' with fluid type 1 and solid type 3)",
+                   i, j);
+  DMP::check_exclusions(lmp, "pair_style dmp/fsi", computed, takes_part, vest_groupbit,
+                        presence);
 }
 
 /* ----------------------------------------------------------------------

@@ -37,6 +37,7 @@ class PairDMPFSI : public Pair {
   void coeff(int, char **) override;
   void init_style() override;
   double init_one(int, int) override;
+  void setup() override;
   double single(int, int, int, int, double, double, double, double &) override;
   void write_restart(FILE *) override;
   void read_restart(FILE *) override;
@@ -53,6 +54,7 @@ class PairDMPFSI : public Pair {
   double **gradfac;                          // Lucy (1/r) dW/dr = gradfac (h - r)^2
   double **cut;
   int *takes_part;    // types that appear in a dmp/fsi pair_coeff
+  int **computed;     // init_one(i, j) was called this init: the pair is ours (input checks)
   DMP::SPHStateIndex state;
   int vest_groupbit;
   enum { NOSLIP_PLAIN, NOSLIP_MIRROR };

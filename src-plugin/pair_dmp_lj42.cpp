@@ -34,6 +34,7 @@ PairDMPLJ42::PairDMPLJ42(LAMMPS *lmp) : Pair(lmp)
   restartinfo = 1;
   cut_global = 3.0;
   rc_in_rstar = 1;
+  cut_global_given = 0;
   cut = epsilon = rstar = lj1 = lj2 = lj3 = lj4 = offset = nullptr;
 }
 
@@ -80,9 +81,11 @@ void PairDMPLJ42::settings(int narg, char **arg)
 {
   cut_global = 3.0;
   rc_in_rstar = 1;
+  cut_global_given = 0;
   int iarg = 0;
   if (iarg < narg && strcmp(arg[iarg], "units") != 0) {
     cut_global = utils::numeric(FLERR, arg[iarg], false, lmp);
+    cut_global_given = 1;
     iarg++;
   }
   while (iarg < narg) {
@@ -135,6 +138,14 @@ void PairDMPLJ42::coeff(int narg, char **arg)
   if (!(rstar_one > 0.0))
     error->all(FLERR, "pair_coeff {} {} for dmp/lj42: rstar = {} must be > 0", arg[0], arg[1],
                rstar_one);
+  // 'units box' without a global rc would leave the default 3 as a distance (3 m in units si)
+  if (!rc_in_rstar && !cut_global_given && narg == 4)
+    error->all(FLERR,
+               "pair_coeff {} {} for dmp/lj42: no cutoff: with 'units box' the cutoff is a "
+               "distance, and none was given (the default 3 would be 3 distance units); give it "
+               "on the pair_style line, 'pair_style dmp/lj42 3e-4 units box' (3 r* for r* = "
+               "1e-4), or as the 5th value here",
+               arg[0], arg[1]);
   double cut_one = rc_in_rstar ? cut_global * rstar_one : cut_global;
   if (narg == 5) {
     const double c = utils::numeric(FLERR, arg[4], false, lmp);
@@ -175,6 +186,29 @@ double PairDMPLJ42::init_one(int i, int j)
     rstar[i][j] = mix_distance(rstar[i][i], rstar[j][j]);
     cut[i][j] = rc_in_rstar ? cut_global * rstar[i][j] : mix_distance(cut[i][i], cut[j][j]);
   }
+  // below sqrt(2) r*, the minimum of U, the 4-2 force only repels: the attraction that makes
+  // the particles stick would be cut away (eps = 0 turns the pair off: any cutoff will do)
+  const double rmin = std::sqrt(2.0) * rstar[i][j];
+  if (epsilon[i][j] > 0.0 && cut[i][j] < rmin * (1.0 - 1e-12))
+    error->all(FLERR,
+               "pair_style dmp/lj42: the cutoff of types {} {}, {:.6g} ({:.4g} r*), is below the "
+               "minimum of the 4-2 potential at sqrt(2) r* = {:.6g}: within it the force only "
+               "repels, so the attraction that makes the particles stick is cut away; give a "
+               "cutoff of at least sqrt(10/3) r* = 1.83 r* (the strongest attraction), the "
+               "paper's 3 r* ('pair_style dmp/lj42 3.0'){}",
+               i, j, cut[i][j], cut[i][j] / rstar[i][j], rmin,
+               rc_in_rstar ? ""
+                           : "; with 'units box' the cutoff is a distance, not a multiple of r*");
+  // far beyond the paper's 3 r* the force is nothing (0.2% of its strongest attraction at
+  // 20 r*): such a cutoff is a distance taken for a multiple of r* or the reverse, and would
+  // fill the neighbour lists (and the ghost atoms) with pairs that do not interact
+  if (epsilon[i][j] > 0.0 && cut[i][j] > 20.0 * rstar[i][j])
+    error->all(FLERR,
+               "pair_style dmp/lj42: the cutoff of types {} {}, {:.6g} ({:.4g} r*), is above 20 "
+               "r*, where the 4-2 force is 0.2% of its strongest attraction: with 'units rstar' "
+               "(the default) rc is a multiple of r*, with 'units box' a distance; the paper "
+               "uses 3 r*, 'pair_style dmp/lj42 3.0' or 'pair_style dmp/lj42 {:.3g} units box'",
+               i, j, cut[i][j], cut[i][j] / rstar[i][j], 3.0 * rstar[i][j]);
   const double rs2 = rstar[i][j] * rstar[i][j];
   lj1[i][j] = 16.0 * epsilon[i][j] * rs2 * rs2;
   lj2[i][j] = 8.0 * epsilon[i][j] * rs2;
@@ -325,6 +359,7 @@ void PairDMPLJ42::read_restart_settings(FILE *fp)
     utils::sfread(FLERR, &mix_flag, sizeof(int), 1, fp, nullptr, error);
   }
   MPI_Bcast(&cut_global, 1, MPI_DOUBLE, 0, world);
+  cut_global_given = 1;
   MPI_Bcast(&rc_in_rstar, 1, MPI_INT, 0, world);
   MPI_Bcast(&offset_flag, 1, MPI_INT, 0, world);
   MPI_Bcast(&mix_flag, 1, MPI_INT, 0, world);

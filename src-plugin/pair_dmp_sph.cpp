@@ -33,8 +33,10 @@
 #include "neighbor.h"
 #include "update.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 using namespace LAMMPS_NS;
 
@@ -76,6 +78,7 @@ PairDMPSPH::PairDMPSPH(LAMMPS *lmp) : Pair(lmp)
   no_sph_fix = 0;
   packed = nullptr;
   nmax_packed = 0;
+  computed = nullptr;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -96,6 +99,7 @@ PairDMPSPH::~PairDMPSPH()
     memory->destroy(mu);
     memory->destroy(cut);
     memory->destroy(gradfac);
+    memory->destroy(computed);
   }
 }
 
@@ -116,11 +120,13 @@ void PairDMPSPH::allocate()
   memory->create(mu, n + 1, n + 1, "pair:mu");
   memory->create(cut, n + 1, n + 1, "pair:cut");
   memory->create(gradfac, n + 1, n + 1, "pair:gradfac");
+  memory->create(computed, n + 1, n + 1, "pair:computed");
   for (int i = 0; i <= n; i++) {
     rho0[i] = c0[i] = tait_b[i] = 0.0;
     has_eos[i] = 0;
     for (int j = 0; j <= n; j++) {
       setflag[i][j] = 0;
+      computed[i][j] = 0;
       rho0_ij[i][j] = c0_ij[i][j] = mu[i][j] = cut[i][j] = gradfac[i][j] = 0.0;
     }
   }
@@ -212,6 +218,7 @@ void PairDMPSPH::init_style()
 {
   if (domain->dimension != 2 && domain->dimension != 3)
     error->all(FLERR, "pair_style dmp/sph works in 2D or 3D only");
+  DMP::check_force_units(lmp, "pair_style dmp/sph");
   DMP::check_masses(lmp, "pair_style dmp/sph");
   state = DMP::find_sph_state(lmp, "pair_style dmp/sph");
   // each instance clears and accumulates drho: two would overwrite each other
@@ -226,6 +233,16 @@ void PairDMPSPH::init_style()
   int nsph = 0;
   vest_groupbit = DMP::moving_sph_groupbit(lmp, &nsph);
   no_sph_fix = (nsph == 0);
+
+  // which pairs and types are ours is re-learnt from the init_one calls that follow (under
+  // pair_style hybrid only the pairs given to this sub-style get one); for valid input
+  // init_one sets the same values again
+  for (int i = 0; i <= atom->ntypes; i++) {
+    rho0[i] = c0[i] = tait_b[i] = 0.0;
+    has_eos[i] = 0;
+    for (int j = 0; j <= atom->ntypes; j++) computed[i][j] = 0;
+  }
+  find_type_masses();
   mirror->invalidate();
   neighbor->request(this, instance_me);
 }
@@ -252,6 +269,8 @@ double PairDMPSPH::init_one(int i, int j)
     tait_b[t] = DMP::tait_b(rho0[t], c0[t]);
     has_eos[t] = 1;
   }
+  computed[i][j] = 1;
+  if (i == j) check_spacing(i);
   if (i != j && comm->me == 0 &&
       (rho0_ij[i][j] != rho0[i] || rho0_ij[i][j] != rho0[j] || c0_ij[i][j] != c0[i] ||
        c0_ij[i][j] != c0[j]))
@@ -275,6 +294,8 @@ double PairDMPSPH::init_one(int i, int j)
 
 void PairDMPSPH::setup()
 {
+  check_removed_pairs();
+
   // warned here, at the start of a run, not at every init (create_bonds,
   // write_data, ... also init the pair style, before the fixes exist)
   if (no_sph_fix && comm->me == 0)
@@ -293,6 +314,111 @@ void PairDMPSPH::setup()
       } else if (cut[i][j] != uni_h || mu[i][j] != uni_mu)
         uniform = 0;
     }
+}
+
+/* ----------------------------------------------------------------------
+   per type, the smallest and largest particle mass: the type's mass, or
+   with per-atom masses those of its atoms (none: +inf / 0, no check)
+------------------------------------------------------------------------- */
+
+void PairDMPSPH::find_type_masses()
+{
+  const int n = atom->ntypes;
+  mass_lo.assign(n + 1, std::numeric_limits<double>::infinity());
+  mass_hi.assign(n + 1, 0.0);
+  if (!atom->rmass_flag) {
+    for (int t = 1; t <= n; t++)
+      if (atom->mass_setflag[t]) mass_lo[t] = mass_hi[t] = atom->mass[t];
+    return;
+  }
+  std::vector<double> lo(mass_lo), hi(mass_hi);
+  for (int i = 0; i < atom->nlocal; i++) {
+    const int t = atom->type[i];
+    lo[t] = std::min(lo[t], atom->rmass[i]);
+    hi[t] = std::max(hi[t], atom->rmass[i]);
+  }
+  MPI_Allreduce(lo.data(), mass_lo.data(), n + 1, MPI_DOUBLE, MPI_MIN, world);
+  MPI_Allreduce(hi.data(), mass_hi.data(), n + 1, MPI_DOUBLE, MPI_MAX, world);
+}
+
+/* ----------------------------------------------------------------------
+   h of type t against the particle spacing its mass and rest density
+   imply, dx = (m/rho0)^(1/dim) (m = rho0 dx^dim per particle): below 1.2
+   dx a particle has no or almost no neighbours within h (none at all on a
+   square lattice for h <= dx); above 10 dx no SPH resolution is meant, and
+   the usual cause is a mass for the other dimension or in other units.
+   Checked in init_one, before a huge h makes LAMMPS build ghost atoms.
+------------------------------------------------------------------------- */
+
+static constexpr double H_MIN_SPACINGS = 1.2;
+static constexpr double H_MAX_SPACINGS = 10.0;
+
+void PairDMPSPH::check_spacing(int t)
+{
+  if (t >= (int)mass_lo.size() || !(mass_hi[t] > 0.0) || !(rho0_ij[t][t] > 0.0)) return;
+  const int dim = domain->dimension;
+  const double h = cut[t][t], r0 = rho0_ij[t][t];
+  auto spacing = [&](double m) { return dim == 2 ? std::sqrt(m / r0) : std::cbrt(m / r0); };
+  const double dx_hi = spacing(mass_hi[t]), dx_lo = spacing(mass_lo[t]);
+  const char *rule = dim == 2 ? "rho0 dx^2 per particle in 2D" : "rho0 dx^3 per particle in 3D";
+  if (h < H_MIN_SPACINGS * dx_hi)
+    error->all(FLERR,
+               "pair_coeff {} {} for dmp/sph: kernel support radius h = {:.6g} is only {:.3g} "
+               "particle spacings: type {}'s mass and rest density give a spacing "
+               "(m/rho0)^(1/{}) = {:.6g} (m = {:.6g}, rho0 = {:.6g}), and with h below {} "
+               "spacings a particle has no or almost no neighbours within h. Give h = 2 to 3 "
+               "spacings (the paper: h = 2.5 dx); if h is right, check the mass ({}) and rho0",
+               t, t, h, h / dx_hi, t, dim, dx_hi, mass_hi[t], r0, H_MIN_SPACINGS, rule);
+  if (h > H_MAX_SPACINGS * dx_lo)
+    error->all(FLERR,
+               "pair_coeff {} {} for dmp/sph: kernel support radius h = {:.6g} is {:.3g} "
+               "particle spacings: type {}'s mass and rest density give a spacing "
+               "(m/rho0)^(1/{}) = {:.6g} (m = {:.6g}, rho0 = {:.6g}), and no SPH resolution "
+               "uses more than {} (the paper: h = 2.5 dx). Check the mass ({}), rho0 (mass per "
+               "volume, in the units of the mass) and h (a distance, not a multiple of dx)",
+               t, t, h, h / dx_lo, t, dim, dx_lo, mass_lo[t], r0, H_MAX_SPACINGS, rule);
+}
+
+/* ----------------------------------------------------------------------
+   at a run start: nothing may remove pairs between fluid particles and
+   the other SPH particles without a word, neither pair_style hybrid (the
+   pair given to another sub-style or none) nor neigh_modify exclude; and
+   the neighbour skin must be a fraction of h (LAMMPS's default in units
+   si, 1 mm, is many times the paper's h)
+------------------------------------------------------------------------- */
+
+void PairDMPSPH::check_removed_pairs()
+{
+  const int n = atom->ntypes;
+  double hmax = 0.0;
+  for (int i = 1; i <= n; i++)
+    for (int j = i; j <= n; j++)
+      if (computed[i][j]) hmax = std::max(hmax, cut[i][j]);
+  if (hmax > 0.0 && neighbor->skin > hmax)
+    error->all(FLERR,
+               "pair_style dmp/sph: neighbor skin {:.6g} is {:.3g} times the largest kernel "
+               "support h = {:.6g}: the neighbour lists would hold many times the pairs that "
+               "interact, which slows the run or stops it with 'Neighbor list overflow' "
+               "(LAMMPS's default skin is 0.001 in units si, 0.1 in cgs); set a skin of a "
+               "fraction of h, e.g. 'neighbor {:.3g} bin' (0.2 h, as the decks use)",
+               neighbor->skin, neighbor->skin / hmax, hmax, 0.2 * hmax);
+
+  const std::vector<int> presence = DMP::type_presence(lmp, vest_groupbit);
+  auto fluid = [&](int t) { return (presence[t] & 1) != 0; };
+  auto present = [&](int t) { return (presence[t] & 2) != 0; };
+  for (int i = 1; i <= n; i++)
+    for (int j = i; j <= n; j++)
+      if (has_eos[i] && has_eos[j] && !computed[i][j] &&
+          ((fluid(i) && present(j)) || (fluid(j) && present(i))))
+        error->all(FLERR,
+                   "pair_style dmp/sph: types {} and {} both have an equation of state (their "
+                   "'pair_coeff I I' lines of dmp/sph), but dmp/sph does not compute the pair {} "
+                   "{} (under pair_style hybrid: 'pair_coeff {} {} none', or the pair given to "
+                   "another sub-style only), and type {} holds fluid particles: they would not "
+                   "see those neighbours (no pressure, viscosity or density rate between them); "
+                   "give the pair to dmp/sph, 'pair_coeff {} {} dmp/sph rho0 c0 mu h'",
+                   i, j, i, j, i, j, fluid(i) ? i : j, i, j);
+  DMP::check_exclusions(lmp, "pair_style dmp/sph", computed, has_eos, vest_groupbit, presence);
 }
 
 /* ----------------------------------------------------------------------
@@ -635,6 +761,10 @@ void *PairDMPSPH::extract(const char *str, int &dim)
   if (strcmp(str, "cut") == 0) {
     dim = 2;
     return (void *)cut;
+  }
+  if (strcmp(str, "mu") == 0) {
+    dim = 2;
+    return (void *)mu;
   }
   return nullptr;
 }

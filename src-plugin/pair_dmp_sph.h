@@ -19,6 +19,8 @@ PairStyle(dmp/sph,PairDMPSPH);
 #    include "dmp_sph_state.h"
 #    include "pair.h"
 
+#    include <vector>
+
 namespace LAMMPS_NS {
 namespace DMP {
 class WallMirror;
@@ -78,10 +80,17 @@ class PairDMPSPH : public Pair {
 
   DMP::WallMirror *mirror; // noslip mirror: wall velocities of the viscous term
 
+  // input checks (once per run, off the step loop)
+  int **computed;                       // init_one(i, j) was called this init: the pair is ours
+  std::vector<double> mass_lo, mass_hi; // per type: smallest and largest particle mass
+
   void allocate();
   void prepare_step();
   template <int DIM, int NEWTON, int UNIFORM, int MIRROR> void eval(bool);
   void check_overlaps();
+  void find_type_masses();
+  void check_spacing(int t);
+  void check_removed_pairs();
 };
 
 } // namespace LAMMPS_NS

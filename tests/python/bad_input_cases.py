@@ -4,9 +4,10 @@
 
 runs every case with Debian's lmp and prints (or writes into doc/errors.md, between its
 markers) the table of what each case gets; tests/python/test_bad_input.py runs the same cases
-and checks the expected words. A case is a small deck: BASE (a 2D box of SPH fluid with a
-bonded pair, the styles set up as in the valve deck) with one line replaced or added, or the
-valve deck with one -var or one edited file.
+and checks the expected words. A case is a small deck: BASE (a 2D box of SPH fluid, the styles
+set up as in the valve deck) with one line replaced or added, a deck of its own (restarts),
+or the valve deck with one -var or one edited file. VALID holds inputs that look like
+mistakes but are not: each must run through, and doc/errors.md says why it is valid.
 """
 import argparse
 import os
@@ -37,6 +38,7 @@ BASE_LINES = {
     "pair_sph": "pair_coeff 1*2 1*2 dmp/sph 1056 10 0.0035 2.5e-4",
     "pair_lj": "pair_coeff 2 2 dmp/lj42 1e-8 1e-4",
     "pair_none": "pair_coeff 1*4 3*4 none",
+    "neigh": "neighbor 5e-5 bin",
     "groups": "group fluid type 1 2",
     "fix": "fix sph fluid dmp/sph",
     "fix2d": "fix 2d all enforce2d",
@@ -56,9 +58,42 @@ CONTRACT = ["group wall type 3", "group sec1 id <= 50", "group sec2 id > 50",
             "fix pulse wall dmp/contract 0.008 0.0 section1 sec1 section2 sec2"]
 
 
-def case(cid, what, expect, change=None, add=(), base=None, valve=None, valve_edit=None):
+# a 3D box of the same fluid (10 x 10 x 10 particles)
+BOX3D = {"dimension": "dimension 3", "region": "region box block 0 1e-3 0 1e-3 0 1e-3 units box",
+         "lattice": "lattice sc 1e-4 origin 0.5 0.5 0.5", "mass": "mass * 1.056e-9",
+         "fix2d": ""}
+
+# fix dmp/contract on the fluid (integrated by fix dmp/sph), sections split at id 50
+CONTRACT_OK = ["group wall type 1", "group sec1 id <= 50", "group sec2 id > 50",
+               "fix pulse wall dmp/contract 0.008 5e-4 section1 sec1 section2 sec2"]
+
+# the restart cases: BASE with contraction, 5 steps, then a restart file; the second deck
+# reads it and defines what the file does not hold (per-atom state, fixes, hybrid coeffs)
+RESTART_PRE = dict(add=CONTRACT_OK + ["run 5", "write_restart {TMP}/base.restart"])
+RESTART_DECK = ["include {ROOT}/inputs/include/dmpvalve.in", "read_restart {TMP}/base.restart",
+                "include {ROOT}/inputs/include/sph_state.in",
+                "pair_coeff 1*2 1*2 dmp/sph 1056 10 0.0035 2.5e-4",
+                "pair_coeff 2 2 dmp/lj42 1e-8 1e-4", "pair_coeff 1*4 3*4 none",
+                "neighbor 5e-5 bin", "fix sph fluid dmp/sph",
+                "fix pulse wall dmp/contract 0.008 5e-4 section1 sec1 section2 sec2",
+                "fix 2d all enforce2d", "timestep 1e-6", "run 5"]
+
+
+def restart_deck(old, new):
+    """RESTART_DECK with one line replaced."""
+    k = RESTART_DECK.index(old)
+    return RESTART_DECK[:k] + ([new] if new else []) + RESTART_DECK[k + 1:]
+
+
+def case(cid, what, expect, change=None, add=(), base=None, valve=None, valve_edit=None,
+         lines=None, pre=None, reason=None):
+    """One case: BASE with `base`, then `change` (key: line) and `add` (lines before the 2D
+    fix); or its own deck `lines`; or the valve deck (`valve`: -var values). `pre`: a BASE
+    case run first in the same folder (e.g. to write a restart file). `expect`: the words of
+    its error; for a VALID case None, with `reason`."""
     return dict(id=cid, what=what, expect=expect, change=change or {}, add=list(add),
-                base=base or {}, valve=valve, valve_edit=valve_edit)
+                base=base or {}, valve=valve, valve_edit=valve_edit, lines=lines, pre=pre,
+                reason=reason)
 
 
 CASES = [
@@ -153,21 +188,173 @@ CASES = [
     case("valve-missing-bonds", "a valve data file that lost its Bonds section",
          "regenerate the scene", valve={}, valve_edit="drop_bonds"),
     case("valve-wrong-atom-style", "a valve data file read with atom_style atomic",
-         "No bonds allowed with this atom style", valve={}, valve_edit="atomic"),
+         "No bonds allowed with", valve={}, valve_edit="atomic"),
     case("valve-3d", "the 2D valve deck in 3D (the generator's scene is 2D only)",
-         "Cannot use fix enforce2d with 3d simulation", valve={}, valve_edit="dim3"),
+         "kernel support radius h = 0.002 is only 0.232 particle spacings", valve={},
+         valve_edit="dim3"),
+    # ============ issue 15: mistakes that used to run (a new user's decks from the doc pages)
+    # --- unit styles: the SPH forces are mass*distance/time^2, without conversion ---------------
+    case("units-real", "the deck in units real, where force->ftm2v is not 1",
+         "that is not the force unit of 'units real'", {"units": "units real"}),
+    case("units-metal", "the deck in units metal", "that is not the force unit of 'units metal'",
+         {"units": "units metal"}),
+    case("units-electron-fsi", "dmp/fsi's viscous term in units electron (dmp/fsi listed first)",
+         "pair_style dmp/fsi (its viscous no-slip term) computes its forces as "
+         "mass*distance/time^2",
+         base=dict(FSI_LINES, pair_style="pair_style hybrid/overlay dmp/fsi dmp/sph"),
+         change={"units": "units electron"}),
+    # --- resolution: h, masses, initial density, time step --------------------------------------
+    case("sph-h-below-spacing", "kernel support h equal to the particle spacing dx",
+         "kernel support radius h = 0.0001 is only 1 particle spacings",
+         {"pair_sph": "pair_coeff 1*2 1*2 dmp/sph 1056 10 0.0035 1e-4"}),
+    case("sph-h-in-dx-units", "h given in units of dx (2.5) instead of as a distance",
+         "kernel support radius h = 2.5 is 2.5e+04 particle spacings",
+         {"pair_sph": "pair_coeff 1*2 1*2 dmp/sph 1056 10 0.0035 2.5"}),
+    case("sph-mass-3d-in-2d", "a 2D deck with the 3D particle mass rho0 dx^3",
+         "kernel support radius h = 0.00025 is 250 particle spacings",
+         {"mass": "mass * 1.056e-9"}),
+    case("sph-mass-2d-in-3d", "a 3D deck with the 2D particle mass rho0 dx^2",
+         "kernel support radius h = 0.00025 is only 0.116 particle spacings",
+         base=BOX3D, change={"mass": "mass * 1.056e-5"}),
+    case("sph-mass-in-grams", "particle mass in grams in a units si deck (1.056e-2)",
+         "kernel support radius h = 0.00025 is only 0.0791 particle spacings",
+         {"mass": "mass * 1.056e-2"}),
+    case("fix-rho-far-from-rho0", "initial density 2000 with rho0 = 1056",
+         "at the start of the run (step 0) atom 1 (type 1) has density 2000 (rho0 1056)",
+         {"rho": "set group all d_rho 2000"}),
+    case("fix-rho-in-g-cm3", "initial density in g/cm^3 (1.056) in a units si deck",
+         "at the start of the run (step 0) atom 1 (type 1) has density 1.056 (rho0 1056)",
+         {"rho": "set group all d_rho 1.056"}),
+    case("fix-dt-viscous", "viscosity in cP (3.5) in a units si deck: dt above the viscous limit",
+         "is above the viscous limit 0.05 h^2/nu = 9.42857e-07 of the dmp/sph pair 1 1",
+         {"pair_sph": "pair_coeff 1*2 1*2 dmp/sph 1056 10 3.5 2.5e-4"}),
+    case("neigh-default-skin", "no neighbor command: LAMMPS's default skin of units si, 1 mm",
+         "neighbor skin 0.001 is 4 times the largest kernel support h = 0.00025",
+         {"neigh": ""}),
+    # --- double integration ---------------------------------------------------------------------
+    case("fix-also-nve", "fix nve on all atoms besides fix dmp/sph on the fluid",
+         "100 atoms of its group 'fluid' are also integrated by fix nve (nve, group 'all')",
+         add=["fix nve all nve"]),
+    case("fix-also-move", "fix move on the fluid besides fix dmp/sph",
+         "are also integrated by fix drive (move, group 'fluid')",
+         add=["fix drive fluid move linear 0.01 0.0 0.0"]),
+    case("fix-two-sph", "a second moving fix dmp/sph on overlapping atoms",
+         "100 atoms of its group 'fluid' are also in the group 'all' of fix sph2 dmp/sph: their "
+         "density would be advanced twice per step, their positions and velocities too",
+         add=["fix sph2 all dmp/sph"]),
+    case("fix-sph-and-stationary", "fix dmp/sph stationary on atoms a moving fix dmp/sph has",
+         "are also in the group 'all' of fix walls dmp/sph: their density would be advanced "
+         "twice per step;", add=["fix walls all dmp/sph stationary"]),
+    case("fix-sph-on-solids", "fix dmp/sph on all atoms, the dmp/fsi solids included",
+         "have a type without an equation of state in pair_style dmp/sph",
+         base=FSI_LINES, change={"fix": "fix sph all dmp/sph"}),
+    case("respa-sph-inner", "run_style respa with the pair styles on the inner level",
+         "run_style respa computes pair_style dmp/sph on level 2 of 3",
+         add=["run_style respa 3 2 2 bond 1 pair 2"]),
+    # --- the scene: contraction, exclusions, the sticky potential --------------------------------
+    case("contract-same-group", "fix dmp/contract with one group as both sections",
+         "section1 and section2 are the same group 'sec1'",
+         add=CONTRACT_OK[:3] + [CONTRACT_OK[3].replace("sec2", "sec1")]),
+    case("contract-overlap", "fix dmp/contract sections that share atoms",
+         "20 atoms of the fix group are in both section1 group 'sec1' and section2 group 'sec2'",
+         add=["group wall type 1 2", "group sec1 id <= 60", "group sec2 id > 40",
+              CONTRACT_OK[3]]),
+    case("contract-not-integrated", "fix dmp/contract on a solid wall no fix integrates",
+         "1 of the 1 atoms of section 1 (group 'sec1') in the fix group are moved by no time "
+         "integrator", base=FSI_LINES,
+         change={"types": "set type 1 type/fraction 3 0.05 5\nset atom 15 type 3\n"
+                          "set atom 85 type 3"},
+         add=["group wall id 15 85",
+              "group sec1 id <= 50", "group sec2 id > 50", CONTRACT_OK[3]]),
+    case("exclude-fluid-fluid", "neigh_modify exclude of the fluid type with itself",
+         "'neigh_modify exclude type 1 1' removes pairs this style computes, and type 1 holds "
+         "fluid particles", add=["neigh_modify exclude type 1 1"]),
+    case("exclude-fluid-group", "neigh_modify exclude of the fluid group with itself",
+         "'neigh_modify exclude group fluid fluid' removes pairs this style computes",
+         add=["neigh_modify exclude group fluid fluid"]),
+    case("exclude-molecule-intra", "neigh_modify exclude molecule/intra all (fluid: molecule 0)",
+         "'neigh_modify exclude molecule/intra all' removes the pairs this style computes",
+         add=["neigh_modify exclude molecule/intra all"]),
+    case("exclude-fluid-solid", "neigh_modify exclude of the fluid-solid pairs of dmp/fsi",
+         "pair_style dmp/fsi: 'neigh_modify exclude type 1 3' removes pairs this style computes",
+         base=FSI_LINES, add=["neigh_modify exclude type 1 3"]),
+    case("pair-none-fluid", "pair_coeff 1 2 none after the fluid's dmp/sph pairs (hybrid)",
+         "dmp/sph does not compute the pair 1 2", add=["pair_coeff 1 2 none"]),
+    case("fsi-fluid-fluid", "dmp/fsi given fluid-fluid pairs too (hybrid/overlay)",
+         "pair_coeff 1 1 for dmp/fsi: both types hold fluid particles",
+         base=FSI_LINES, add=["pair_coeff 1*2 1*2 dmp/fsi 1e-4 8e-5 0.0035 2.5e-4"]),
+    case("lj42-cut-below-min", "dmp/lj42 cutoff 1.2 r*, below the potential's minimum",
+         "the cutoff of types 2 2, 0.00012 (1.2 r*), is below the minimum of the 4-2 potential",
+         {"pair_style": "pair_style hybrid/overlay dmp/sph dmp/lj42 1.2"}),
+    case("lj42-pair-cut-below-min", "dmp/lj42 pair cutoff 1 r* on its pair_coeff line",
+         "the cutoff of types 2 2, 0.0001 (1 r*), is below the minimum of the 4-2 potential",
+         {"pair_lj": "pair_coeff 2 2 dmp/lj42 1e-8 1e-4 1.0"}),
+    case("lj42-box-no-cutoff", "dmp/lj42 with units box and no cutoff (3 distance units)",
+         "pair_coeff 2 2 for dmp/lj42: no cutoff: with 'units box' the cutoff is a distance",
+         {"pair_style": "pair_style hybrid/overlay dmp/sph dmp/lj42 units box"}),
+    case("lj42-box-rstar-multiple", "dmp/lj42 cutoff 3 with units box: 3 m, not 3 r*",
+         "the cutoff of types 2 2, 3 (3e+04 r*), is above 20 r*",
+         {"pair_style": "pair_style hybrid/overlay dmp/sph dmp/lj42 3.0 units box"}),
+    case("lj42-box-below-min", "dmp/lj42 absolute cutoff 1.2e-4 with units box, below the minimum",
+         "with 'units box' the cutoff is a distance, not a multiple of r*",
+         {"pair_style": "pair_style hybrid/overlay dmp/sph dmp/lj42 1.2e-4 units box"}),
+    # --- state bookkeeping across restarts -------------------------------------------------------
+    case("restart-state-other-id", "the SPH state defined under another ID after read_restart",
+         "the restart file holds the per-atom values of fix property/atom 'dmp_sph_state'",
+         pre=RESTART_PRE, lines=restart_deck(
+             "include {ROOT}/inputs/include/sph_state.in",
+             "fix state all property/atom d_rho d_drho d2_vest 3\nset group all d_rho 1056")),
+    case("restart-fix-other-id", "fix dmp/sph defined under another ID after read_restart",
+         "the restart file holds the state of fix sph (dmp/sph: whether its velocity estimate "
+         "is set)", pre=RESTART_PRE,
+         lines=restart_deck("fix sph fluid dmp/sph", "fix integrate fluid dmp/sph")),
+    case("restart-contract-other-id", "fix dmp/contract under another ID after read_restart",
+         "the restart file holds the state of fix pulse (dmp/contract: its contraction clock)",
+         pre=RESTART_PRE, lines=restart_deck(
+             "fix pulse wall dmp/contract 0.008 5e-4 section1 sec1 section2 sec2",
+             "fix squeeze wall dmp/contract 0.008 5e-4 section1 sec1 section2 sec2")),
+]
+
+# inputs that look like mistakes and are not: each runs through
+VALID = [
+    case("valid-units-cgs", "the BASE deck in units cgs (cm, g, s)", None,
+         {"units": "units cgs", "region": "region box block 0 0.1 0 0.1 -5e-3 5e-3 units box",
+          "lattice": "lattice sq 1e-2 origin 0.5 0.5 0.0", "rho": "set group all d_rho 1.056",
+          "mass": "mass * 1.056e-4",
+          "pair_sph": "pair_coeff 1*2 1*2 dmp/sph 1.056 1000 0.035 2.5e-2",
+          "pair_lj": "pair_coeff 2 2 dmp/lj42 1e-3 1e-2", "neigh": "neighbor 5e-3 bin"},
+         reason="its force unit, the dyne, is g cm/s^2, what the SPH forces are computed in; "
+                "tests/python/test_units.py runs the same flow in si and in cgs and finds the "
+                "same trajectory to round-off"),
+    case("valid-sph-solid-under-nve", "SPH particles moved by fix nve, their density by fix "
+         "dmp/sph stationary", None, {"groups": "group fluid type 1\ngroup solid type 2"},
+         add=["fix rho2 solid dmp/sph stationary", "fix nve2 solid nve"],
+         reason="a stationary fix dmp/sph moves nothing, so it may share atoms with another "
+                "integrator; such particles are walls for dmp/sph (doc/fix_dmp_sph.md)"),
+    case("valid-exclude-walls", "neigh_modify exclude of stationary SPH walls among themselves",
+         None, {"groups": "group fluid type 1\ngroup walls type 2"},
+         add=["fix walls walls dmp/sph stationary", "neigh_modify exclude type 2 2"],
+         reason="walls that never move exchange nothing that changes the result; the channel "
+                "decks do this (inputs/validation/include/channel.in)"),
+    case("valid-fix-nve-on-solids", "fix nve on the dmp/fsi solids, fix dmp/sph on the fluid",
+         None, base=FSI_LINES, add=["group solid type 3", "fix lsm solid nve"],
+         reason="the solids' own integrator; dmp/fsi couples them to the fluid (doc/lsm.md)"),
 ]
 
 
 def deck_text(c, tmp):
+    if c["lines"] is not None:
+        return "\n".join(v.format(ROOT=ROOT, TMP=tmp) for v in c["lines"]) + "\n"
     lines = dict(BASE_LINES)
     lines.update(c["base"])
     lines.update(c["change"])
-    body = [v.format(ROOT=ROOT, TMP=tmp) for v in lines.values() if v]
-    if c["add"]:
-        k = list(lines).index("fix2d")
-        body[k:k] = c["add"]  # before the 2D fix and the run
-    return "\n".join(body) + "\n"
+    body = []
+    for key, v in lines.items():
+        if key == "fix2d":
+            body += c["add"]  # before the 2D fix and the run
+        if v:
+            body.append(v)
+    return "\n".join(v.format(ROOT=ROOT, TMP=tmp) for v in body) + "\n"
 
 
 def _valve_files(c, tmp, tiny_geom):
@@ -197,10 +384,13 @@ def _valve_files(c, tmp, tiny_geom):
     return deck, {"geom": geom}
 
 
-def run_case(c, tmp, tiny_geom=None, lmp="lmp", plugin=None):
-    """Runs one case in folder tmp; returns (returncode, output)."""
+def run_case(c, tmp, tiny_geom=None, lmp="lmp", plugin=None, nprocs=1):
+    """Runs one case in folder tmp (on nprocs MPI ranks); returns (returncode, output)."""
     os.makedirs(tmp, exist_ok=True)
     env = dict(os.environ, OMP_NUM_THREADS="1")
+    if nprocs > 1:
+        env.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+        env.setdefault("OMPI_MCA_btl_vader_single_copy_mechanism", "none")
     extra = ["-var", "dmp_plugin", plugin] if plugin else []
     if c["valve"] is not None:
         if c["valve_edit"]:
@@ -214,12 +404,26 @@ def run_case(c, tmp, tiny_geom=None, lmp="lmp", plugin=None):
         for k, v in var.items():
             cmd += ["-var", k, str(v)]
     else:
+        if c["pre"] is not None:
+            pre = case(c["id"] + "-pre", "", None, **c["pre"])
+            with open(os.path.join(tmp, "pre.in"), "w") as fh:
+                fh.write(deck_text(pre, tmp))
+            res = subprocess.run(_mpi(nprocs) + [lmp, "-in", "pre.in", "-log", "none", "-var",
+                                                 "dmp_root", ROOT] + extra,
+                                 cwd=tmp, env=env, capture_output=True, text=True, timeout=300)
+            if res.returncode != 0:
+                return res.returncode, "the first deck failed:\n" + res.stdout + res.stderr
         deck = os.path.join(tmp, "case.in")
         with open(deck, "w") as fh:
             fh.write(deck_text(c, tmp))
         cmd = [lmp, "-in", deck, "-log", "none", "-var", "dmp_root", ROOT] + extra
-    res = subprocess.run(cmd, cwd=tmp, env=env, capture_output=True, text=True, timeout=300)
+    res = subprocess.run(_mpi(nprocs) + cmd, cwd=tmp, env=env, capture_output=True, text=True,
+                         timeout=300)
     return res.returncode, res.stdout + res.stderr
+
+
+def _mpi(nprocs):
+    return ["mpirun", "--oversubscribe", "-np", str(nprocs)] if nprocs > 1 else []
 
 
 def error_line(output):
@@ -238,6 +442,23 @@ def markdown(rows):
     return "\n".join(out)
 
 
+def markdown_valid(rows):
+    out = ["| input | case | runs | why it is valid |", "|---|---|---|---|"]
+    for c, ran in rows:
+        out.append(f"| {c['what']} | `{c['id']}` | {'yes' if ran else 'NO'} | {c['reason']} |")
+    return "\n".join(out)
+
+
+def ran_through(rc, output):
+    return rc == 0 and "Loop time" in output and "ERROR" not in output
+
+
+def replace_between(text, start, end, table):
+    head, rest = text.split(start)
+    _, tail = rest.split(end)
+    return head + start + "\n" + table + "\n" + end + tail
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--markdown", help="write the table into this file between its markers")
@@ -246,24 +467,30 @@ def main(argv=None):
     ap.add_argument("--plugin", help="plugin library (default: the loader's)")
     ap.add_argument("--only", nargs="*", help="case ids to run")
     a = ap.parse_args(argv)
-    rows = []
+    rows, valid = [], []
     for c in CASES:
         if a.only and c["id"] not in a.only:
             continue
         rc, out = run_case(c, os.path.join(a.tmp, c["id"]), a.geom, plugin=a.plugin)
         rows.append((c, error_line(out)))
         print(f"[{c['id']}] rc={rc}: {rows[-1][1]}", flush=True)
-    table = markdown(rows)
+    for c in VALID:
+        if a.only and c["id"] not in a.only:
+            continue
+        rc, out = run_case(c, os.path.join(a.tmp, c["id"]), a.geom, plugin=a.plugin)
+        valid.append((c, ran_through(rc, out)))
+        print(f"[{c['id']}] rc={rc}: {'runs' if valid[-1][1] else error_line(out)}", flush=True)
+    table, vtable = markdown(rows), markdown_valid(valid)
     if a.markdown:
         with open(a.markdown) as fh:
             text = fh.read()
-        start, end = "<!-- cases: start -->", "<!-- cases: end -->"
-        head, rest = text.split(start)
-        _, tail = rest.split(end)
+        text = replace_between(text, "<!-- cases: start -->", "<!-- cases: end -->", table)
+        text = replace_between(text, "<!-- valid: start -->", "<!-- valid: end -->", vtable)
         with open(a.markdown, "w") as fh:
-            fh.write(head + start + "\n" + table + "\n" + end + tail)
+            fh.write(text)
     else:
         print(table)
+        print(vtable)
     return 0
 
 
