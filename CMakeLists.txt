@@ -53,6 +53,10 @@ set(DMP_COMPAT_DEFS "")
 if(_comm_h MATCHES "forward_comm\\(class Pair")
   list(APPEND DMP_COMPAT_DEFS DMP_HAVE_FORWARD_COMM_OBJECT)
 endif()
+file(READ "${LAMMPS_SOURCE_DIR}/src/modify.h" _modify_h)
+if(_modify_h MATCHES "get_fix_by_style\\(")
+  list(APPEND DMP_COMPAT_DEFS DMP_HAVE_GET_FIX_BY_STYLE)
+endif()
 
 find_package(MPI REQUIRED COMPONENTS C)
 

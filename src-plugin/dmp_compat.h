@@ -3,13 +3,21 @@
    The few LAMMPS interfaces that changed between the versions dmpvalve
    builds against. CMake probes the LAMMPS tree and defines
    DMP_HAVE_FORWARD_COMM_OBJECT when Comm::forward_comm(Pair *) exists
-   (LAMMPS 24 Mar 2022 and later); older trees have forward_comm_pair().
+   (LAMMPS 24 Mar 2022 and later; older trees have forward_comm_pair()),
+   and DMP_HAVE_GET_FIX_BY_STYLE when Modify::get_fix_by_style() does
+   (not in 29 Sep 2021, which offers only the nfix / fix[] arrays).
 ------------------------------------------------------------------------- */
 
 #ifndef DMP_COMPAT_H
 #define DMP_COMPAT_H
 
 #include "comm.h"
+#include "fix.h"
+#include "modify.h"
+
+#include <cstring>
+#include <string>
+#include <vector>
 
 namespace LAMMPS_NS {
 namespace DMP {
@@ -29,6 +37,20 @@ namespace DMP {
     comm->reverse_comm(obj);
 #else
     comm->reverse_comm_pair(obj);
+#endif
+  }
+
+  // the fixes of exactly this style (no suffixed variant), in the order of Modify's list
+  inline std::vector<Fix *> fixes_by_style(Modify *modify, const char *style)
+  {
+#ifdef DMP_HAVE_GET_FIX_BY_STYLE
+    return modify->get_fix_by_style(std::string("^") + style + "$");
+#else
+    std::vector<Fix *> found;
+    for (int i = 0; i < modify->nfix; i++)
+      if (modify->fix[i] && strcmp(modify->fix[i]->style, style) == 0)
+        found.push_back(modify->fix[i]);
+    return found;
 #endif
   }
 

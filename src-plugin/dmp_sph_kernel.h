@@ -49,7 +49,10 @@ namespace DMP {
 
   // Tait equation of state with exponent 7: p = B [(rho/rho0)^7 - 1],
   // B = c0^2 rho0 / 7, so that c0 is the sound speed at rho0.
-  inline double tait_b(double rho0, double c0) { return c0 * c0 * rho0 / 7.0; }
+  inline double tait_b(double rho0, double c0)
+  {
+    return c0 * c0 * rho0 / 7.0;
+  }
 
   inline double tait_pressure(double rho, double rho0, double b)
   {

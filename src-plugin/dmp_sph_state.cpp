@@ -4,7 +4,7 @@
 
 #include "dmp_sph_state.h"
 
-#include "fix_dmp_sph.h"
+#include "dmp_compat.h"
 
 #include "atom.h"
 #include "error.h"
@@ -57,14 +57,12 @@ DMP::SPHStateIndex DMP::find_sph_state(LAMMPS *lmp, const char *caller)
 
 int DMP::moving_sph_groupbit(LAMMPS *lmp, int *nfix)
 {
-  int bits = 0, n = 0;
-  for (int i = 0; i < lmp->modify->nfix; i++) {
-    auto *fix = dynamic_cast<FixDMPSPH *>(lmp->modify->fix[i]);
-    if (!fix) continue;
-    n++;
-    if (!fix->is_stationary()) bits |= fix->groupbit;
-  }
-  if (nfix) *nfix = n;
+  // a fix dmp/sph moves its atoms exactly when it is a time integrator (not 'stationary')
+  const std::vector<Fix *> fixes = fixes_by_style(lmp->modify, "dmp/sph");
+  int bits = 0;
+  for (const Fix *fix : fixes)
+    if (fix->time_integrate) bits |= fix->groupbit;
+  if (nfix) *nfix = (int) fixes.size();
   return bits;
 }
 
@@ -145,7 +143,7 @@ struct RestartLists : public Modify {
                    : m->*(&RestartLists::used_restart_global);
   }
 };
-} // namespace
+}    // namespace
 
 void DMP::check_restart_state(LAMMPS *lmp, const char *caller)
 {
@@ -161,9 +159,11 @@ void DMP::check_restart_state(LAMMPS *lmp, const char *caller)
   if (lost.empty()) return;
   // a fix property/atom that no restart entry filled: the state defined anew, under another ID
   std::string fresh;
-  for (int i = 0; i < modify->nfix && fresh.empty(); i++)
-    if (strcmp(modify->fix[i]->style, "property/atom") == 0 && !modify->fix[i]->restart_reset)
-      fresh = modify->fix[i]->id;
+  for (const Fix *fix : fixes_by_style(modify, "property/atom"))
+    if (!fix->restart_reset) {
+      fresh = fix->id;
+      break;
+    }
   if (fresh.empty()) return;
   lmp->error->all(FLERR,
                   "{}: the restart file holds the per-atom values of fix property/atom '{}', "
@@ -187,14 +187,13 @@ std::vector<std::string> DMP::restart_global_ids(LAMMPS *lmp, const char *style)
   return out;
 }
 
-void DMP::check_restart_ids(LAMMPS *lmp, Fix *self, const std::vector<std::string> &ids,
-                            const char *what)
+void DMP::check_restart_ids(LAMMPS *lmp, Fix *self, std::vector<std::string> &ids, const char *what)
 {
-  Modify *modify = lmp->modify;
+  if (ids.empty()) return;
+  const std::vector<Fix *> same_style = fixes_by_style(lmp->modify, self->style);
   for (const std::string &id : ids) {
     bool found = false;
-    for (int i = 0; i < modify->nfix && !found; i++)
-      found = (id == modify->fix[i]->id) && strcmp(modify->fix[i]->style, self->style) == 0;
+    for (const Fix *fix : same_style) found = found || (id == fix->id);
     if (!found)
       lmp->error->all(FLERR,
                       "fix {} {}: the restart file holds the state of fix {} ({}: {}), but "
@@ -203,6 +202,7 @@ void DMP::check_restart_ids(LAMMPS *lmp, Fix *self, const std::vector<std::strin
                       self->id, self->style, id, self->style, what, id, self->style, id,
                       self->style);
   }
+  ids.clear();
 }
 
 void DMP::check_force_units(LAMMPS *lmp, const char *caller)
@@ -241,8 +241,12 @@ void DMP::check_exclusions(LAMMPS *lmp, const char *caller, int **computed, cons
   const char *hint = "exclude only pairs of particles that never move (stationary walls, "
                      "anchors), or remove the exclusion with 'neigh_modify exclude none'";
 
-  auto fluid = [&](int t) { return (presence[t] & 1) != 0; };
-  auto present = [&](int t) { return (presence[t] & 2) != 0; };
+  auto fluid = [&](int t) {
+    return (presence[t] & 1) != 0;
+  };
+  auto present = [&](int t) {
+    return (presence[t] & 2) != 0;
+  };
   for (int k = 0; k < neighbor->nex_type; k++) {
     const int a = neighbor->ex1_type[k], b = neighbor->ex2_type[k];
     const int lo = (a < b) ? a : b, hi = (a < b) ? b : a;
@@ -280,7 +284,7 @@ void DMP::check_exclusions(LAMMPS *lmp, const char *caller, int **computed, cons
         mine[4 * ng + 2 * k + 1] += 1;
       }
   }
-  MPI_Allreduce(mine.data(), all.data(), (int)mine.size(), MPI_INT, MPI_SUM, lmp->world);
+  MPI_Allreduce(mine.data(), all.data(), (int) mine.size(), MPI_INT, MPI_SUM, lmp->world);
   for (int k = 0; k < ng; k++) {
     const bool f1 = all[4 * k] > 0, p1 = all[4 * k + 1] > 0;
     const bool f2 = all[4 * k + 2] > 0, p2 = all[4 * k + 3] > 0;
@@ -289,8 +293,7 @@ void DMP::check_exclusions(LAMMPS *lmp, const char *caller, int **computed, cons
                  "{}: 'neigh_modify exclude group {} {}' removes pairs this style computes, and "
                  "group {} holds fluid particles (a moving fix dmp/sph integrates them): they "
                  "would lose those neighbours without a word; {}",
-                 caller, group->names[neighbor->ex1_group[k]],
-                 group->names[neighbor->ex2_group[k]],
+                 caller, group->names[neighbor->ex1_group[k]], group->names[neighbor->ex2_group[k]],
                  group->names[f1 ? neighbor->ex1_group[k] : neighbor->ex2_group[k]], hint);
   }
   for (int k = 0; k < nm; k++)

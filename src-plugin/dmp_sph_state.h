@@ -42,9 +42,10 @@ namespace DMP {
   // stops with a named error unless every type has a mass (or atoms carry rmass)
   void check_masses(LAMMPS *lmp, const char *caller);
 
-  // OR of the group bits of every fix dmp/sph that moves its atoms: those
-  // atoms carry a velocity estimate; all others enter with their velocity
-  // v. nfix, if given, receives the number of fix dmp/sph of any mode.
+  // OR of the group bits of every fix dmp/sph that moves its atoms (its
+  // time_integrate flag, 0 for 'stationary'): those atoms carry a velocity
+  // estimate; all others enter with their velocity v. nfix, if given,
+  // receives the number of fix dmp/sph of any mode.
   int moving_sph_groupbit(LAMMPS *lmp, int *nfix = nullptr);
 
   // vest = v for the owned atoms outside groupbit (walls, LSM particles,
@@ -69,9 +70,9 @@ namespace DMP {
 
   // at init: stops when one of those IDs is not defined again with the same
   // style, so the state the restart file holds for it (the fix's clock,
-  // its velocity-estimate flag) would be dropped without a word
-  void check_restart_ids(LAMMPS *lmp, Fix *self, const std::vector<std::string> &ids,
-                         const char *what);
+  // its velocity-estimate flag) would be dropped without a word; then
+  // clears ids, so the check runs at the first init only
+  void check_restart_ids(LAMMPS *lmp, Fix *self, std::vector<std::string> &ids, const char *what);
 
   // stops under a unit style whose force unit is not mass*distance/time^2
   // (force->ftm2v != 1: real, metal, electron): the SPH forces are computed
@@ -88,9 +89,18 @@ namespace DMP {
   void check_exclusions(LAMMPS *lmp, const char *caller, int **computed, const int *takes_part,
                         int fluid_groupbit, const std::vector<int> &presence);
 
-  inline double *state_rho(Atom *atom, const SPHStateIndex &s) { return atom->dvector[s.rho]; }
-  inline double *state_drho(Atom *atom, const SPHStateIndex &s) { return atom->dvector[s.drho]; }
-  inline double **state_vest(Atom *atom, const SPHStateIndex &s) { return atom->darray[s.vest]; }
+  inline double *state_rho(Atom *atom, const SPHStateIndex &s)
+  {
+    return atom->dvector[s.rho];
+  }
+  inline double *state_drho(Atom *atom, const SPHStateIndex &s)
+  {
+    return atom->dvector[s.drho];
+  }
+  inline double **state_vest(Atom *atom, const SPHStateIndex &s)
+  {
+    return atom->darray[s.vest];
+  }
 }    // namespace DMP
 }    // namespace LAMMPS_NS
 

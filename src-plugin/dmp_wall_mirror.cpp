@@ -10,6 +10,7 @@
 #include "atom.h"
 #include "comm.h"
 #include "domain.h"
+#include "error.h"
 #include "force.h"
 #include "memory.h"
 #include "neigh_list.h"
@@ -17,6 +18,7 @@
 #include "pair.h"
 
 #include <cmath>
+#include <cstring>
 #include <utility>
 
 using namespace LAMMPS_NS;
@@ -54,8 +56,12 @@ void WallMirror::compute(Pair *pair, NeighList *list, double **support, const in
     memory->create(wallsum, nmax, 4, "dmp:wallsum");
   }
 
-  auto is_wall = [&](int k) { return takes_part[type[k]] && !(mask[k] & fluid_groupbit); };
-  auto is_fluid = [&](int k) { return takes_part[type[k]] && (mask[k] & fluid_groupbit); };
+  auto is_wall = [&](int k) {
+    return takes_part[type[k]] && !(mask[k] & fluid_groupbit);
+  };
+  auto is_fluid = [&](int k) {
+    return takes_part[type[k]] && (mask[k] & fluid_groupbit);
+  };
 
   // the fluid-wall pairs change only when the list is rebuilt
   if (neighbor->ago == 0 || stale) {
@@ -74,7 +80,8 @@ void WallMirror::compute(Pair *pair, NeighList *list, double **support, const in
     stale = 0;
   }
 
-  for (int i = 0; i < nall; i++) wallsum[i][0] = wallsum[i][1] = wallsum[i][2] = wallsum[i][3] = 0.0;
+  for (int i = 0; i < nall; i++)
+    wallsum[i][0] = wallsum[i][1] = wallsum[i][2] = wallsum[i][3] = 0.0;
 
   for (size_t k = 0; k < wallpairs.size(); k += 2) {
     int w = wallpairs[k], f = wallpairs[k + 1];
@@ -139,4 +146,94 @@ void WallMirror::unpack_reverse(int n, const int *list, const double *buf)
 double WallMirror::memory_usage() const
 {
   return (double) nmax * 7 * sizeof(double) + (double) wallpairs.capacity() * sizeof(int);
+}
+
+/* ---------------------------------------------------------------------- */
+
+NoSlipPair::NoSlipPair(LAMMPS *lmp, const char *name) :
+    Pair(lmp), noslip(NOSLIP_PLAIN), style_name(name), vest_groupbit(0), mirror(new WallMirror(lmp))
+{
+  comm_forward = MAX(RHO_VEST_SIZE, WallMirror::FORWARD_SIZE);
+  comm_reverse = WallMirror::REVERSE_SIZE;
+}
+
+NoSlipPair::~NoSlipPair()
+{
+  delete mirror;
+}
+
+void NoSlipPair::parse_noslip(int narg, char **arg, bool strict, const char *coeff_hint)
+{
+  auto mode = [](const char *value) {
+    if (strcmp(value, "plain") == 0) return (int) NOSLIP_PLAIN;
+    if (strcmp(value, "mirror") == 0) return (int) NOSLIP_MIRROR;
+    return -1;
+  };
+  auto unknown = [&](const char *word) {
+    error->all(FLERR, "pair_style {}: {} '{}'; the only keyword is 'noslip plain|mirror' ({})",
+               style_name, strict ? "unexpected arguments starting at" : "unknown keyword", word,
+               coeff_hint);
+  };
+  noslip = NOSLIP_PLAIN;
+  if (strict && narg != 0 && (narg != 2 || strcmp(arg[0], "noslip") != 0 || mode(arg[1]) < 0))
+    unknown(arg[0]);
+  for (int iarg = 0; iarg < narg; iarg += 2) {
+    if (strcmp(arg[iarg], "noslip") != 0) unknown(arg[iarg]);
+    if (iarg + 2 > narg)
+      error->all(FLERR, "pair_style {}: keyword 'noslip' needs a value, 'plain' or 'mirror'",
+                 style_name);
+    const int value = mode(arg[iarg + 1]);
+    if (value < 0)
+      error->all(FLERR, "pair_style {}: noslip value '{}' is not 'plain' or 'mirror'", style_name,
+                 arg[iarg + 1]);
+    noslip = value;
+  }
+}
+
+double **NoSlipPair::viscous_velocities(double **support, const int *takes_part)
+{
+  vest_from_v(atom, state, vest_groupbit);
+  DMP::forward_comm(comm, this);
+  if (noslip != NOSLIP_MIRROR) return state_vest(atom, state);
+  mirror->compute(this, list, support, takes_part, vest_groupbit, state);
+  return mirror->uvisc;
+}
+
+int NoSlipPair::pack_forward_comm(int n, int *list_, double *buf, int /*pbc_flag*/, int * /*pbc*/)
+{
+  if (mirror->comm_active()) return mirror->pack_forward(n, list_, buf);
+  return pack_rho_vest(atom, state, n, list_, buf);
+}
+
+void NoSlipPair::unpack_forward_comm(int n, int first, double *buf)
+{
+  if (mirror->comm_active())
+    mirror->unpack_forward(n, first, buf);
+  else
+    unpack_rho_vest(atom, state, n, first, buf);
+}
+
+int NoSlipPair::pack_reverse_comm(int n, int first, double *buf)
+{
+  if (mirror->comm_active()) return mirror->pack_reverse(n, first, buf);
+  return pack_reverse_own(n, first, buf);
+}
+
+void NoSlipPair::unpack_reverse_comm(int n, int *list_, double *buf)
+{
+  if (mirror->comm_active())
+    mirror->unpack_reverse(n, list_, buf);
+  else
+    unpack_reverse_own(n, list_, buf);
+}
+
+void NoSlipPair::write_restart_settings(FILE *fp)
+{
+  fwrite(&noslip, sizeof(int), 1, fp);
+}
+
+void NoSlipPair::read_restart_settings(FILE *fp)
+{
+  if (comm->me == 0) utils::sfread(FLERR, &noslip, sizeof(int), 1, fp, nullptr, error);
+  MPI_Bcast(&noslip, 1, MPI_INT, 0, world);
 }

@@ -11,19 +11,25 @@
    surface relative to the wall's own motion, which puts the no-slip point
    on that surface instead of somewhere inside the wall layers (first-order
    slip of O(dx) otherwise). Fluid particles keep u = vest.
+
+   NoSlipPair: what the two pair styles whose viscous term meets walls or
+   solids (dmp/sph, dmp/fsi) share: the 'noslip plain|mirror' keyword, the
+   per-step velocities of the viscous term (vest of owned and ghost atoms,
+   or the mirrored ones), their communication hooks and the restart
+   settings that keep the noslip mode.
 ------------------------------------------------------------------------- */
 
 #ifndef DMP_WALL_MIRROR_H
 #define DMP_WALL_MIRROR_H
 
 #include "dmp_sph_state.h"
+#include "pair.h"
 #include "pointers.h"
 
 #include <vector>
 
 namespace LAMMPS_NS {
 class NeighList;
-class Pair;
 
 namespace DMP {
 
@@ -63,6 +69,52 @@ namespace DMP {
     int nmax;
     double **wallsum;              // Shepard sums: 3 velocity components, then the weight
     std::vector<int> wallpairs;    // fluid-wall pairs of the current list, as (i, j)
+  };
+
+  class NoSlipPair : public Pair {
+   public:
+    // name: the style as pair_style names it ("dmp/sph"), for messages
+    NoSlipPair(LAMMPS *lmp, const char *name);
+    ~NoSlipPair() override;
+
+    // forward: rho and vest (DMP::pack_rho_vest), or the mirror's uvisc while it
+    // communicates; reverse: the mirror's Shepard sums, or the style's own (reverse_own)
+    int pack_forward_comm(int, int *, double *, int, int *) override;
+    void unpack_forward_comm(int, int, double *) override;
+    int pack_reverse_comm(int, int, double *) override;
+    void unpack_reverse_comm(int, int *, double *) override;
+
+    // the noslip mode (the coefficients are the style's)
+    void write_restart_settings(FILE *) override;
+    void read_restart_settings(FILE *) override;
+
+   protected:
+    enum { NOSLIP_PLAIN, NOSLIP_MIRROR };
+    int noslip;    // how wall or solid particles enter the viscous term
+
+    const char *style_name;
+    DMP::SPHStateIndex state;
+    int vest_groupbit;     // atoms integrated by a non-stationary fix dmp/sph
+    WallMirror *mirror;    // noslip mirror: wall velocities of the viscous term
+
+    // pair_style STYLE [noslip plain|mirror]: sets noslip, plain unless given (every
+    // pair_style line starts from plain). coeff_hint closes the message for an unknown
+    // word, e.g. "the SPH parameters go in 'pair_coeff I J rho0 c0 mu h'". Not strict
+    // (dmp/sph): the keyword may repeat, the last counts, and each error names the faulty
+    // word; strict (dmp/fsi): nothing or exactly 'noslip plain|mirror', and any other
+    // argument list gets one message that quotes its first word.
+    void parse_noslip(int narg, char **arg, bool strict, const char *coeff_hint);
+
+    // per step, before the pair loop: vest = v for the owned atoms no moving fix dmp/sph
+    // integrates, the ghosts' rho and vest, and with noslip mirror the mirrored velocities
+    // of the atoms of types with takes_part[type] outside vest_groupbit (support: the
+    // kernel support per type pair). Returns the velocity of the viscous term of owned and
+    // ghost atoms: the mirror's uvisc with noslip mirror, otherwise vest.
+    double **viscous_velocities(double **support, const int *takes_part);
+
+    // the style's own reverse communication, outside the mirror's (default: none)
+    virtual int pack_reverse_own(int, int, double *) { return 0; }
+    virtual void unpack_reverse_own(int, int *, double *) {}
   };
 
 }    // namespace DMP

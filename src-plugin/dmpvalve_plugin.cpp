@@ -35,12 +35,15 @@
 using namespace LAMMPS_NS;
 
 #ifndef DMPVALVE_VERSION
-#  define DMPVALVE_VERSION "unknown"
+#define DMPVALVE_VERSION "unknown"
 #endif
 
 namespace {
 
-template <typename T> Pair *create_pair(LAMMPS *lmp) { return new T(lmp); }
+template <typename T> Pair *create_pair(LAMMPS *lmp)
+{
+  return new T(lmp);
+}
 template <typename T> Fix *create_fix(LAMMPS *lmp, int narg, char **arg)
 {
   return new T(lmp, narg, arg);
@@ -64,8 +67,8 @@ const StyleEntry STYLES[] = {
      &create_pair<PairDMPFSI>, nullptr},
     {PAIR, "dmp/lj42", "4-2 Lennard-Jones attraction between sticky particles",
      &create_pair<PairDMPLJ42>, nullptr},
-    {FIX, "dmp/sph", "SPH velocity-Verlet integration with density and velocity estimate",
-     nullptr, &create_fix<FixDMPSPH>},
+    {FIX, "dmp/sph", "SPH velocity-Verlet integration with density and velocity estimate", nullptr,
+     &create_fix<FixDMPSPH>},
     {FIX, "dmp/contract", "pulsed contraction force on two flexible wall sections, alternating",
      nullptr, &create_fix<FixDMPContract>},
 };
@@ -84,8 +87,7 @@ void check_version(LAMMPS *lmp)
                     "dmpvalve plugin was built for tagint/bigint/imageint of {}/{}/{} bytes, but "
                     "this LAMMPS uses {}/{}/{}; rebuild with 'cmake -DLAMMPS_SIZES=...' to match "
                     "(smallbig, bigbig or smallsmall)",
-                    sizeof(tagint), sizeof(bigint), sizeof(imageint), sizes[0], sizes[1],
-                    sizes[2]);
+                    sizeof(tagint), sizeof(bigint), sizeof(imageint), sizes[0], sizes[1], sizes[2]);
   if (strcmp(lmp->version, LAMMPS_VERSION) == 0) return;
   const char *allow = getenv("DMPVALVE_ALLOW_VERSION_MISMATCH");
   const std::string msg = fmt::format(
@@ -149,6 +151,12 @@ int dmpvalve_register(void *lmp_ptr)
 }
 
 // what the build recorded, for the loader's checks and messages
-const char *dmpvalve_lammps_version() { return LAMMPS_VERSION; }
-const char *dmpvalve_version() { return DMPVALVE_VERSION; }
+const char *dmpvalve_lammps_version()
+{
+  return LAMMPS_VERSION;
+}
+const char *dmpvalve_version()
+{
+  return DMPVALVE_VERSION;
+}
 }

@@ -114,8 +114,8 @@ FixDMPContract::FixDMPContract(LAMMPS *lmp, int narg, char **arg) :
     iarg += 2;
   }
 
-  scalar_flag = 1; // total force magnitude applied this step
-  vector_flag = 1; // force per atom on section 1 and section 2
+  scalar_flag = 1;    // total force magnitude applied this step
+  vector_flag = 1;    // force per atom on section 1 and section 2
   size_vector = 2;
   global_freq = 1;
   extscalar = 1;
@@ -126,7 +126,7 @@ FixDMPContract::FixDMPContract(LAMMPS *lmp, int narg, char **arg) :
   time_offset = 0.0;
   restored_time = -1.0;
   ilevel_respa = 0;
-  respa_level_support = 1; // fix_modify respa N moves the force to level N
+  respa_level_support = 1;    // fix_modify respa N moves the force to level N
   // a restart file read before this fix: its dmp/contract clocks must come back under their IDs
   restart_ids = DMP::restart_global_ids(lmp, "dmp/contract");
 }
@@ -151,10 +151,7 @@ void FixDMPContract::init()
                  "group '{}'",
                  id, s + 1, group->names[sec_group[s]], group->names[igroup]);
   }
-  if (!restart_ids.empty()) {
-    DMP::check_restart_ids(lmp, this, restart_ids, "its contraction clock");
-    restart_ids.clear();
-  }
+  DMP::check_restart_ids(lmp, this, restart_ids, "its contraction clock");
 
   // an atom in both sections would be pulled in both halves of the cycle
   const int both = sec_bit[0] | sec_bit[1] | groupbit;
@@ -233,7 +230,7 @@ void FixDMPContract::write_restart(FILE *fp)
 
 void FixDMPContract::restart(char *buf)
 {
-  restored_time = ((const double *)buf)[0];
+  restored_time = ((const double *) buf)[0];
 }
 
 /* ----------------------------------------------------------------------
@@ -249,7 +246,7 @@ double FixDMPContract::current_time() const
 double FixDMPContract::section_force(int s, double t) const
 {
   if (t < tstart) return 0.0;
-  const double phase = std::fmod(t - tstart, period) / period; // in [0, 1)
+  const double phase = std::fmod(t - tstart, period) / period;    // in [0, 1)
   const int active = (phase < 0.5) ? 0 : 1;
   if (active != s) return 0.0;
   double f = fmag;
@@ -257,7 +254,7 @@ double FixDMPContract::section_force(int s, double t) const
     const double sn = std::sin(2.0 * MathConst::MY_PI * phase);
     f *= sn * sn;
   }
-  if (distribute == TOTAL) f /= (double)sec_count[s];
+  if (distribute == TOTAL) f /= (double) sec_count[s];
   return f;
 }
 

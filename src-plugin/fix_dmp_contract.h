@@ -12,13 +12,13 @@ FixStyle(dmp/contract,FixDMPContract);
 // clang-format on
 #else
 
-#  ifndef DMP_FIX_DMP_CONTRACT_H
-#    define DMP_FIX_DMP_CONTRACT_H
+#ifndef DMP_FIX_DMP_CONTRACT_H
+#define DMP_FIX_DMP_CONTRACT_H
 
-#    include "fix.h"
+#include "fix.h"
 
-#    include <string>
-#    include <vector>
+#include <string>
+#include <vector>
 
 namespace LAMMPS_NS {
 
@@ -40,23 +40,23 @@ class FixDMPContract : public Fix {
   double section_force(int s, double t) const;
 
  protected:
-  double fmag;    // F: force per atom, or per section with 'distribute total'
-  double axis;    // the channel axis, y = axis
-  double period;  // one cycle: section 1 for the first half, section 2 for the second
-  double tstart;  // contraction begins at this simulation time
-  int waveform;   // SQUARE or SMOOTH
-  int distribute; // PERATOM or TOTAL
+  double fmag;       // F: force per atom, or per section with 'distribute total'
+  double axis;       // the channel axis, y = axis
+  double period;     // one cycle: section 1 for the first half, section 2 for the second
+  double tstart;     // contraction begins at this simulation time
+  int waveform;      // SQUARE or SMOOTH
+  int distribute;    // PERATOM or TOTAL
   int sec_group[2], sec_bit[2];
   bigint sec_count[2];
-  double applied[2];    // force per atom applied this step, for thermo output
-  double time_offset;   // restarted runs: saved time - LAMMPS's time at the restart
-  double restored_time; // time from a restart file, until the first setup uses it
-  int ilevel_respa;     // run_style respa: the level the force is added at (outermost)
-  std::vector<std::string> restart_ids; // dmp/contract entries of a restart file read before us
+  double applied[2];       // force per atom applied this step, for thermo output
+  double time_offset;      // restarted runs: saved time - LAMMPS's time at the restart
+  double restored_time;    // time from a restart file, until the first setup uses it
+  int ilevel_respa;        // run_style respa: the level the force is added at (outermost)
+  std::vector<std::string> restart_ids;    // dmp/contract entries of a restart file read before us
   double current_time() const;
 };
 
-} // namespace LAMMPS_NS
+}    // namespace LAMMPS_NS
 
-#  endif
+#endif
 #endif

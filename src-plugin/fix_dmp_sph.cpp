@@ -68,7 +68,7 @@ struct HybridStyles : public PairHybrid {
   static int count(PairHybrid *p) { return p->*(&HybridStyles::nstyles); }
   static Pair **list(PairHybrid *p) { return p->*(&HybridStyles::styles); }
 };
-} // namespace
+}    // namespace
 
 /* ---------------------------------------------------------------------- */
 
@@ -85,7 +85,7 @@ FixDMPSPH::FixDMPSPH(LAMMPS *lmp, int narg, char **arg) :
       stationary = 1;
       iarg++;
     } else if (strcmp(arg[iarg], "vest") == 0) {
-      vest_mode = keyword_choice(narg, arg, iarg, {"init", "keep"}); // VEST_INIT, _KEEP
+      vest_mode = keyword_choice(narg, arg, iarg, {"init", "keep"});    // VEST_INIT, _KEEP
       iarg += 2;
     } else if (strcmp(arg[iarg], "density") == 0) {
       density = keyword_choice(narg, arg, iarg, {"predict", "halfstep"});
@@ -127,10 +127,11 @@ FixDMPSPH::FixDMPSPH(LAMMPS *lmp, int narg, char **arg) :
                    "that no moving fix dmp/sph integrates enter with their velocity v)",
                    id);
   // stationary mode moves nothing, so it may share atoms with fix move
-  // (a moving wall) without LAMMPS reporting a double integration
+  // (a moving wall) without LAMMPS reporting a double integration; the pair
+  // styles read it as "moves its atoms" (DMP::moving_sph_groupbit)
   time_integrate = stationary ? 0 : 1;
-  nevery = check_every > 0 ? check_every : 1; // end_of_step: the stability checks
-  restart_global = 1; // carries vest_ready, so a restart keeps vest bit for bit
+  nevery = check_every > 0 ? check_every : 1;    // end_of_step: the stability checks
+  restart_global = 1;    // carries vest_ready, so a restart keeps vest bit for bit
   state = DMP::find_sph_state(lmp, "fix dmp/sph");
   // a restart file read before this fix: its dmp/sph entries must come back under their IDs
   restart_ids = DMP::restart_global_ids(lmp, "dmp/sph");
@@ -158,7 +159,7 @@ int FixDMPSPH::keyword_choice(int narg, char **arg, int iarg,
   std::string list;
   int k = 0;
   for (const char *n : names) {
-    list += fmt::format("{}'{}'", k == 0 ? "" : (k + 1 == (int)names.size() ? " or " : ", "), n);
+    list += fmt::format("{}'{}'", k == 0 ? "" : (k + 1 == (int) names.size() ? " or " : ", "), n);
     k++;
   }
   if (iarg + 2 > narg)
@@ -179,10 +180,10 @@ int FixDMPSPH::setmask()
   int mask = 0;
   mask |= INITIAL_INTEGRATE;
   mask |= FINAL_INTEGRATE;
-  mask |= PRE_FORCE; // for setup_pre_force only; pre_force() is the empty default
+  mask |= PRE_FORCE;    // for setup_pre_force only; pre_force() is the empty default
   mask |= INITIAL_INTEGRATE_RESPA;
   mask |= FINAL_INTEGRATE_RESPA;
-  mask |= PRE_FORCE_RESPA; // for setup_pre_force_respa only
+  mask |= PRE_FORCE_RESPA;    // for setup_pre_force_respa only
   if (check_every > 0) mask |= END_OF_STEP;
   return mask;
 }
@@ -193,10 +194,7 @@ void FixDMPSPH::init()
 {
   state = DMP::find_sph_state(lmp, "fix dmp/sph");
   DMP::check_masses(lmp, "fix dmp/sph");
-  if (!restart_ids.empty()) {
-    DMP::check_restart_ids(lmp, this, restart_ids, "whether its velocity estimate is set");
-    restart_ids.clear();
-  }
+  DMP::check_restart_ids(lmp, this, restart_ids, "whether its velocity estimate is set");
   reset_dt();
   nlevels_respa = 0;
   step_respa = nullptr;
@@ -278,8 +276,8 @@ void FixDMPSPH::check_group_types()
   MPI_Allreduce(&me, &owner, 1, MPI_INT, MPI_MIN, world);
   double info[2] = {0.0, 0.0};
   if (comm->me == owner) {
-    info[0] = (double)atom->tag[first];
-    info[1] = (double)type[first];
+    info[0] = (double) atom->tag[first];
+    info[1] = (double) type[first];
   }
   MPI_Bcast(info, 2, MPI_DOUBLE, owner, world);
   error->all(FLERR,
@@ -288,8 +286,8 @@ void FixDMPSPH::check_group_types()
              "mu h' line of dmp/sph): fix dmp/sph moves SPH particles, and dmp/fsi would take "
              "these for fluid; move solids with another integrator (LSM bodies: fix nve) and "
              "give fix dmp/sph the fluid group only",
-             id, nbad, group->names[igroup], (tagint)info[0], (int)info[1], (int)info[1],
-             (int)info[1]);
+             id, nbad, group->names[igroup], (tagint) info[0], (int) info[1], (int) info[1],
+             (int) info[1]);
 }
 
 /* ----------------------------------------------------------------------
@@ -334,9 +332,9 @@ void FixDMPSPH::find_pair_limits()
   Pair *pair = force->pair_match("dmp/sph", 0);
   if (!pair) return;
   int dim = 0;
-  pair_rho0 = (double *)pair->extract("rho0", dim);
-  const auto *c0 = (double *)pair->extract("c0", dim);
-  auto **cut = (double **)pair->extract("cut", dim);
+  pair_rho0 = (double *) pair->extract("rho0", dim);
+  const auto *c0 = (double *) pair->extract("c0", dim);
+  auto **cut = (double **) pair->extract("cut", dim);
   if (!pair_rho0 || !c0 || !cut) return;
   const int ntypes = atom->ntypes;
   for (int i = 1; i <= ntypes; i++)
@@ -348,7 +346,7 @@ void FixDMPSPH::find_pair_limits()
       }
     }
   // the viscous rule: nu = mu / rho0 with the smaller rho0 of the two types
-  auto **mu = (double **)pair->extract("mu", dim);
+  auto **mu = (double **) pair->extract("mu", dim);
   if (!mu) return;
   for (int i = 1; i <= ntypes; i++)
     for (int j = i; j <= ntypes; j++) {
@@ -451,17 +449,16 @@ void FixDMPSPH::check_state(int at_start)
     double info[5] = {0.0, 0.0, 0.0, 0.0, 0.0};
     if (comm->me == all.rank && iworst >= 0) {
       const int i = iworst;
-      info[0] = (double)atom->tag[i];
+      info[0] = (double) atom->tag[i];
       info[1] = rho[i];
       info[2] = pair_rho0 ? pair_rho0[type[i]] : 0.0;
       info[3] = sqrt(v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
-      info[4] = (double)type[i];
+      info[4] = (double) type[i];
     }
     MPI_Bcast(info, 5, MPI_DOUBLE, all.rank, world);
-    const std::string why =
-        (all.value >= 1e300)
-            ? std::string("a position, velocity or density that is not finite")
-            : fmt::format("|rho/rho0 - 1| = {:.3g} above maxdev {:g}", all.value, maxdev);
+    const std::string why = (all.value >= 1e300)
+        ? std::string("a position, velocity or density that is not finite")
+        : fmt::format("|rho/rho0 - 1| = {:.3g} above maxdev {:g}", all.value, maxdev);
     if (at_start)
       error->all(FLERR,
                  "fix {} dmp/sph: at the start of the run (step {}) atom {} (type {}) has density "
@@ -469,7 +466,7 @@ void FixDMPSPH::check_state(int at_start)
                  "('set group {} d_rho {:.6g}', or the data file's dmp_sph_state section; rho0 "
                  "and d_rho in the same units), raise 'maxdev' if such a compression is meant, "
                  "or, if an earlier run left it so, reduce the timestep",
-                 id, update->ntimestep, (tagint)info[0], (int)info[4], info[1], info[2], info[3],
+                 id, update->ntimestep, (tagint) info[0], (int) info[4], info[1], info[2], info[3],
                  why, group->names[igroup], info[2]);
     error->all(FLERR,
                "fix {} dmp/sph: at step {} atom {} (type {}) has density {:.6g} (rho0 {:.6g}) "
@@ -477,8 +474,8 @@ void FixDMPSPH::check_state(int at_start)
                "for the springs or the fluid, particles overlapping, or a force far above the "
                "scene's); reduce the timestep, check the initial spacing, or raise 'maxdev' if "
                "such a compression is physical",
-               id, update->ntimestep, (tagint)info[0], (int)info[4], info[1], info[2], info[3], why,
-               update->dt);
+               id, update->ntimestep, (tagint) info[0], (int) info[4], info[1], info[2], info[3],
+               why, update->dt);
   }
   double vmax2_all = 0.0;
   MPI_Allreduce(&vmax2, &vmax2_all, 1, MPI_DOUBLE, MPI_MAX, world);
@@ -671,7 +668,7 @@ template <int VEST> void FixDMPSPH::kick(double dthalf, double dtdrift)
 void FixDMPSPH::write_restart(FILE *fp)
 {
   if (comm->me == 0) {
-    const double list[2] = {1.0, (double)vest_ready};
+    const double list[2] = {1.0, (double) vest_ready};
     const int size = sizeof(list);
     fwrite(&size, sizeof(int), 1, fp);
     fwrite(list, sizeof(double), 2, fp);
@@ -680,8 +677,8 @@ void FixDMPSPH::write_restart(FILE *fp)
 
 void FixDMPSPH::restart(char *buf)
 {
-  const auto *list = (const double *)buf;
-  vest_ready = (int)list[1];
+  const auto *list = (const double *) buf;
+  vest_ready = (int) list[1];
 }
 
 /* ----------------------------------------------------------------------
@@ -713,5 +710,5 @@ int FixDMPSPH::unpack_exchange(int nlocal, double *buf)
 
 double FixDMPSPH::memory_usage()
 {
-  return (double)atom->nmax * sizeof(double);
+  return (double) atom->nmax * sizeof(double);
 }

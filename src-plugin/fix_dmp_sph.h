@@ -12,14 +12,14 @@ FixStyle(dmp/sph,FixDMPSPH);
 // clang-format on
 #else
 
-#  ifndef DMP_FIX_DMP_SPH_H
-#    define DMP_FIX_DMP_SPH_H
+#ifndef DMP_FIX_DMP_SPH_H
+#define DMP_FIX_DMP_SPH_H
 
-#    include "dmp_sph_state.h"
-#    include "fix.h"
+#include "dmp_sph_state.h"
+#include "fix.h"
 
-#    include <string>
-#    include <vector>
+#include <string>
+#include <vector>
 
 namespace LAMMPS_NS {
 
@@ -49,30 +49,30 @@ class FixDMPSPH : public Fix {
   bool is_stationary() const { return stationary; }
 
  protected:
-  int stationary;   // 1: density only, x and v stay
-  int vest_mode;    // VEST_INIT or VEST_KEEP
-  int vest_ready;   // vest holds a valid estimate (set once, kept by restarts)
-  int density;      // DENSITY_PREDICT or DENSITY_HALFSTEP
-  int check_every;  // stability checks every N steps (0: none)
-  double maxdev;    // largest |rho/rho0 - 1| tolerated by the checks
-  int dtlimit;      // DTLIMIT_ERROR, _WARN or _NONE: what a dt above the acoustic limit gets
-  double *drho_old; // drho at the start of the step, from initial to final integrate
+  int stationary;      // 1: density only, x and v stay
+  int vest_mode;       // VEST_INIT or VEST_KEEP
+  int vest_ready;      // vest holds a valid estimate (set once, kept by restarts)
+  int density;         // DENSITY_PREDICT or DENSITY_HALFSTEP
+  int check_every;     // stability checks every N steps (0: none)
+  double maxdev;       // largest |rho/rho0 - 1| tolerated by the checks
+  int dtlimit;         // DTLIMIT_ERROR, _WARN or _NONE: what a dt above the acoustic limit gets
+  double *drho_old;    // drho at the start of the step, from initial to final integrate
   double dtv, dtf;
   DMP::SPHStateIndex state;
-  double *pair_rho0;       // rest density per type of pair dmp/sph (nullptr: none)
-  double h_crit, c_crit;   // h and c0 of the dmp/sph pair with the smallest h/c0
-  double hv_crit, nu_crit; // h and mu/rho0 of the dmp/sph pair with the smallest h^2/nu
-  int iv_crit, jv_crit;    // its types
+  double *pair_rho0;          // rest density per type of pair dmp/sph (nullptr: none)
+  double h_crit, c_crit;      // h and c0 of the dmp/sph pair with the smallest h/c0
+  double hv_crit, nu_crit;    // h and mu/rho0 of the dmp/sph pair with the smallest h^2/nu
+  int iv_crit, jv_crit;       // its types
   int dt_warned;
-  int nlevels_respa;  // run_style respa levels (0: verlet)
-  double *step_respa; // time step of each respa level
+  int nlevels_respa;     // run_style respa levels (0: verlet)
+  double *step_respa;    // time step of each respa level
 
-  enum { VEST_SET, VEST_ADD, VEST_NONE }; // what a velocity kick does to vest
+  enum { VEST_SET, VEST_ADD, VEST_NONE };    // what a velocity kick does to vest
   void density_begin(double dt);
   void density_end(double dt);
   template <int VEST> void kick(double dthalf, double dtdrift);
 
-  std::vector<std::string> restart_ids; // dmp/sph entries of a restart file read before us
+  std::vector<std::string> restart_ids;    // dmp/sph entries of a restart file read before us
 
   int keyword_choice(int narg, char **arg, int iarg, std::initializer_list<const char *> names);
   void find_pair_limits();
@@ -83,7 +83,7 @@ class FixDMPSPH : public Fix {
   void check_respa_level();
 };
 
-} // namespace LAMMPS_NS
+}    // namespace LAMMPS_NS
 
-#  endif
+#endif
 #endif

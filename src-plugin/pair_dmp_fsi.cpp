@@ -19,12 +19,11 @@
 
 #include "pair_dmp_fsi.h"
 
-#include "dmp_compat.h"
+#include "dmp_pair_restart.h"
 #include "dmp_sph_kernel.h"
 #include "dmp_wall_mirror.h"
 
 #include "atom.h"
-#include "comm.h"
 #include "domain.h"
 #include "error.h"
 #include "force.h"
@@ -33,7 +32,6 @@
 #include "neighbor.h"
 
 #include <cmath>
-#include <cstring>
 
 using namespace LAMMPS_NS;
 
@@ -42,25 +40,19 @@ static constexpr double COINCIDE = 1.0e-3;
 
 /* ---------------------------------------------------------------------- */
 
-PairDMPFSI::PairDMPFSI(LAMMPS *lmp) : Pair(lmp)
+PairDMPFSI::PairDMPFSI(LAMMPS *lmp) : NoSlipPair(lmp, "dmp/fsi")
 {
   restartinfo = 1;
   // coefficients exist for cross pairs only (fluid-solid), which the
   // per-type Pair Coeffs section of a data file cannot hold: not written
   writedata = 0;
-  comm_forward = MAX(DMP::RHO_VEST_SIZE, DMP::WallMirror::FORWARD_SIZE);
-  comm_reverse = DMP::WallMirror::REVERSE_SIZE;
   kwall = rstar = mu = hvisc = rcrep_sq = gradfac = cut = nullptr;
   takes_part = nullptr;
   computed = nullptr;
-  vest_groupbit = 0;
-  noslip = NOSLIP_PLAIN;
-  mirror = new DMP::WallMirror(lmp);
 }
 
 PairDMPFSI::~PairDMPFSI()
 {
-  delete mirror;
   if (allocated) {
     memory->destroy(takes_part);
     memory->destroy(computed);
@@ -93,16 +85,7 @@ void PairDMPFSI::allocate()
 
 void PairDMPFSI::settings(int narg, char **arg)
 {
-  noslip = NOSLIP_PLAIN;
-  if (narg == 2 && strcmp(arg[0], "noslip") == 0 && strcmp(arg[1], "plain") == 0)
-    noslip = NOSLIP_PLAIN;
-  else if (narg == 2 && strcmp(arg[0], "noslip") == 0 && strcmp(arg[1], "mirror") == 0)
-    noslip = NOSLIP_MIRROR;
-  else if (narg != 0)
-    error->all(FLERR,
-               "pair_style dmp/fsi: unexpected arguments starting at '{}'; the only keyword is "
-               "'noslip plain|mirror' (the coefficients go in 'pair_coeff I J K rstar mu h')",
-               arg[0]);
+  parse_noslip(narg, arg, true, "the coefficients go in 'pair_coeff I J K rstar mu h'");
 }
 
 /* ----------------------------------------------------------------------
@@ -211,8 +194,7 @@ void PairDMPFSI::setup()
                    "top of dmp/sph's; give dmp/fsi the fluid-solid pairs only (e.g. 'pair_coeff "
                    "1 3 dmp/fsi ...' with fluid type 1 and solid type 3)",
                    i, j);
-  DMP::check_exclusions(lmp, "pair_style dmp/fsi", computed, takes_part, vest_groupbit,
-                        presence);
+  DMP::check_exclusions(lmp, "pair_style dmp/fsi", computed, takes_part, vest_groupbit, presence);
 }
 
 /* ----------------------------------------------------------------------
@@ -236,15 +218,12 @@ void PairDMPFSI::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
 
-  DMP::vest_from_v(atom, state, vest_groupbit);
-  DMP::forward_comm(comm, this);
   // solids: every atom of these type pairs that no moving fix dmp/sph integrates
-  if (noslip == NOSLIP_MIRROR) mirror->compute(this, list, hvisc, takes_part, vest_groupbit, state);
+  double **uvel = viscous_velocities(hvisc, takes_part);
 
   double **x = atom->x;
   double **f = atom->f;
   const double *rho = DMP::state_rho(atom, state);
-  double **uvel = (noslip == NOSLIP_MIRROR) ? mirror->uvisc : DMP::state_vest(atom, state);
   const int *type = atom->type;
   const double *rmass = atom->rmass;
   const double *mass = atom->mass;
@@ -320,70 +299,15 @@ double PairDMPFSI::single(int, int, int itype, int jtype, double rsq, double, do
   return factor_lj * energy;
 }
 
-int PairDMPFSI::pack_forward_comm(int n, int *list_, double *buf, int, int *)
-{
-  if (mirror->comm_active()) return mirror->pack_forward(n, list_, buf);
-  return DMP::pack_rho_vest(atom, state, n, list_, buf);
-}
-
-void PairDMPFSI::unpack_forward_comm(int n, int first, double *buf)
-{
-  if (mirror->comm_active())
-    mirror->unpack_forward(n, first, buf);
-  else
-    DMP::unpack_rho_vest(atom, state, n, first, buf);
-}
-
-// reverse communication carries only the mirror's Shepard sums: this
-// style has no per-atom accumulator of its own besides forces
-int PairDMPFSI::pack_reverse_comm(int n, int first, double *buf)
-{
-  return mirror->pack_reverse(n, first, buf);
-}
-
-void PairDMPFSI::unpack_reverse_comm(int n, int *list_, double *buf)
-{
-  mirror->unpack_reverse(n, list_, buf);
-}
-
-void PairDMPFSI::write_restart_settings(FILE *fp)
-{
-  fwrite(&noslip, sizeof(int), 1, fp);
-}
-
-void PairDMPFSI::read_restart_settings(FILE *fp)
-{
-  if (comm->me == 0) utils::sfread(FLERR, &noslip, sizeof(int), 1, fp, nullptr, error);
-  MPI_Bcast(&noslip, 1, MPI_INT, 0, world);
-}
-
 void PairDMPFSI::write_restart(FILE *fp)
 {
   write_restart_settings(fp);
-  for (int i = 1; i <= atom->ntypes; i++)
-    for (int j = i; j <= atom->ntypes; j++) {
-      fwrite(&setflag[i][j], sizeof(int), 1, fp);
-      if (!setflag[i][j]) continue;
-      const double v[4] = {kwall[i][j], rstar[i][j], mu[i][j], hvisc[i][j]};
-      fwrite(v, sizeof(double), 4, fp);
-    }
+  DMP::write_pair_coeffs(fp, atom->ntypes, setflag, {kwall, rstar, mu, hvisc});
 }
 
 void PairDMPFSI::read_restart(FILE *fp)
 {
   read_restart_settings(fp);
   allocate();
-  for (int i = 1; i <= atom->ntypes; i++)
-    for (int j = i; j <= atom->ntypes; j++) {
-      if (comm->me == 0) utils::sfread(FLERR, &setflag[i][j], sizeof(int), 1, fp, nullptr, error);
-      MPI_Bcast(&setflag[i][j], 1, MPI_INT, 0, world);
-      if (!setflag[i][j]) continue;
-      double v[4];
-      if (comm->me == 0) utils::sfread(FLERR, v, sizeof(double), 4, fp, nullptr, error);
-      MPI_Bcast(v, 4, MPI_DOUBLE, 0, world);
-      kwall[i][j] = v[0];
-      rstar[i][j] = v[1];
-      mu[i][j] = v[2];
-      hvisc[i][j] = v[3];
-    }
+  DMP::read_pair_coeffs(lmp, fp, atom->ntypes, setflag, {kwall, rstar, mu, hvisc});
 }

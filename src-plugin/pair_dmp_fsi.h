@@ -16,18 +16,11 @@ PairStyle(dmp/fsi,PairDMPFSI);
 #ifndef DMP_PAIR_DMP_FSI_H
 #define DMP_PAIR_DMP_FSI_H
 
-#include "dmp_sph_state.h"
-#include "pair.h"
-
-namespace LAMMPS_NS {
-namespace DMP {
-  class WallMirror;
-}
-}    // namespace LAMMPS_NS
+#include "dmp_wall_mirror.h"
 
 namespace LAMMPS_NS {
 
-class PairDMPFSI : public Pair {
+class PairDMPFSI : public DMP::NoSlipPair {
  public:
   PairDMPFSI(class LAMMPS *);
   ~PairDMPFSI() override;
@@ -41,12 +34,6 @@ class PairDMPFSI : public Pair {
   double single(int, int, int, int, double, double, double, double &) override;
   void write_restart(FILE *) override;
   void read_restart(FILE *) override;
-  void write_restart_settings(FILE *) override;
-  void read_restart_settings(FILE *) override;
-  int pack_forward_comm(int, int *, double *, int, int *) override;
-  void unpack_forward_comm(int, int, double *) override;
-  int pack_reverse_comm(int, int, double *) override;
-  void unpack_reverse_comm(int, int *, double *) override;
 
  protected:
   double **kwall, **rstar, **mu, **hvisc;    // coefficients as given
@@ -55,11 +42,6 @@ class PairDMPFSI : public Pair {
   double **cut;
   int *takes_part;    // types that appear in a dmp/fsi pair_coeff
   int **computed;     // init_one(i, j) was called this init: the pair is ours (input checks)
-  DMP::SPHStateIndex state;
-  int vest_groupbit;
-  enum { NOSLIP_PLAIN, NOSLIP_MIRROR };
-  int noslip;
-  DMP::WallMirror *mirror;
 
   void allocate();
   double repulsion(int itype, int jtype, double rsq, double &energy) const;

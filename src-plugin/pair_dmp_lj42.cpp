@@ -10,6 +10,8 @@
 
 #include "pair_dmp_lj42.h"
 
+#include "dmp_pair_restart.h"
+
 #include "atom.h"
 #include "comm.h"
 #include "error.h"
@@ -95,8 +97,7 @@ void PairDMPLJ42::settings(int narg, char **arg)
       else if (strcmp(arg[iarg + 1], "box") == 0)
         rc_in_rstar = 0;
       else
-        error->all(FLERR, "pair_style dmp/lj42: units '{}' is not 'rstar' or 'box'",
-                   arg[iarg + 1]);
+        error->all(FLERR, "pair_style dmp/lj42: units '{}' is not 'rstar' or 'box'", arg[iarg + 1]);
       iarg += 2;
     } else
       error->all(FLERR,
@@ -276,7 +277,8 @@ template <int EVFLAG, int EFLAG, int NEWTON> void PairDMPLJ42::eval()
 
       const double r2inv = 1.0 / rsq;
       const double r4inv = r2inv * r2inv;
-      const double fpair = factor_lj * r2inv * r4inv * (lj1[itype][jtype] * r2inv - lj2[itype][jtype]) * rsq;
+      const double fpair =
+          factor_lj * r2inv * r4inv * (lj1[itype][jtype] * r2inv - lj2[itype][jtype]) * rsq;
       fxi += delx * fpair;
       fyi += dely * fpair;
       fzi += delz * fpair;
@@ -286,8 +288,8 @@ template <int EVFLAG, int EFLAG, int NEWTON> void PairDMPLJ42::eval()
         f[j][2] -= delz * fpair;
       }
       if (EFLAG)
-        evdwl = factor_lj * (r2inv * (lj3[itype][jtype] * r2inv - lj4[itype][jtype]) -
-                             offset[itype][jtype]);
+        evdwl = factor_lj *
+            (r2inv * (lj3[itype][jtype] * r2inv - lj4[itype][jtype]) - offset[itype][jtype]);
       if (EVFLAG) ev_tally(i, j, nlocal, NEWTON, evdwl, 0.0, fpair, delx, dely, delz);
     }
     f[i][0] += fxi;
@@ -303,8 +305,8 @@ double PairDMPLJ42::single(int /*i*/, int /*j*/, int itype, int jtype, double rs
 {
   const double r2inv = 1.0 / rsq;
   fforce = factor_lj * r2inv * r2inv * (lj1[itype][jtype] * r2inv - lj2[itype][jtype]);
-  return factor_lj * (r2inv * (lj3[itype][jtype] * r2inv - lj4[itype][jtype]) -
-                      offset[itype][jtype]);
+  return factor_lj *
+      (r2inv * (lj3[itype][jtype] * r2inv - lj4[itype][jtype]) - offset[itype][jtype]);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -312,34 +314,14 @@ double PairDMPLJ42::single(int /*i*/, int /*j*/, int itype, int jtype, double rs
 void PairDMPLJ42::write_restart(FILE *fp)
 {
   write_restart_settings(fp);
-  for (int i = 1; i <= atom->ntypes; i++)
-    for (int j = i; j <= atom->ntypes; j++) {
-      fwrite(&setflag[i][j], sizeof(int), 1, fp);
-      if (setflag[i][j]) {
-        fwrite(&epsilon[i][j], sizeof(double), 1, fp);
-        fwrite(&rstar[i][j], sizeof(double), 1, fp);
-        fwrite(&cut[i][j], sizeof(double), 1, fp);
-      }
-    }
+  DMP::write_pair_coeffs(fp, atom->ntypes, setflag, {epsilon, rstar, cut});
 }
 
 void PairDMPLJ42::read_restart(FILE *fp)
 {
   read_restart_settings(fp);
   allocate();
-  const int me = comm->me;
-  for (int i = 1; i <= atom->ntypes; i++)
-    for (int j = i; j <= atom->ntypes; j++) {
-      if (me == 0) utils::sfread(FLERR, &setflag[i][j], sizeof(int), 1, fp, nullptr, error);
-      MPI_Bcast(&setflag[i][j], 1, MPI_INT, 0, world);
-      if (!setflag[i][j]) continue;
-      double v[3];
-      if (me == 0) utils::sfread(FLERR, v, sizeof(double), 3, fp, nullptr, error);
-      MPI_Bcast(v, 3, MPI_DOUBLE, 0, world);
-      epsilon[i][j] = v[0];
-      rstar[i][j] = v[1];
-      cut[i][j] = v[2];
-    }
+  DMP::read_pair_coeffs(lmp, fp, atom->ntypes, setflag, {epsilon, rstar, cut});
 }
 
 void PairDMPLJ42::write_restart_settings(FILE *fp)

@@ -37,9 +37,9 @@ class PairDMPLJ42 : public Pair {
   void write_data_all(FILE *) override;
 
  protected:
-  double cut_global;    // in units of r* when rc_in_rstar, else absolute
-  int rc_in_rstar;      // 1: cutoffs given as multiples of r* (default 3)
-  int cut_global_given; // 1: the pair_style line gave rc (or a restart file did)
+  double cut_global;       // in units of r* when rc_in_rstar, else absolute
+  int rc_in_rstar;         // 1: cutoffs given as multiples of r* (default 3)
+  int cut_global_given;    // 1: the pair_style line gave rc (or a restart file did)
   double **cut, **epsilon, **rstar;
   double **lj1, **lj2;    // 16 eps r*^4 and 8 eps r*^2: F/r = lj1/r^6 - lj2/r^4
   double **lj3, **lj4;    // 4 eps r*^4 and 4 eps r*^2: U = lj3/r^4 - lj4/r^2

@@ -20,6 +20,7 @@
 #include "pair_dmp_sph.h"
 
 #include "dmp_compat.h"
+#include "dmp_pair_restart.h"
 #include "dmp_sph_kernel.h"
 #include "dmp_wall_mirror.h"
 
@@ -55,26 +56,22 @@ template <int DIM, int MIRROR> struct Layout {
 };
 constexpr int MAX_STRIDE = Layout<3, 1>::STRIDE;
 
-} // namespace
+}    // namespace
 
 /* ---------------------------------------------------------------------- */
 
-PairDMPSPH::PairDMPSPH(LAMMPS *lmp) : Pair(lmp)
+PairDMPSPH::PairDMPSPH(LAMMPS *lmp) : NoSlipPair(lmp, "dmp/sph")
 {
   restartinfo = 1;
   writedata = 1;
   single_enable = 0;
   one_coeff = 0;
-  comm_forward = MAX(DMP::RHO_VEST_SIZE, DMP::WallMirror::FORWARD_SIZE);
-  comm_reverse = MAX(1, DMP::WallMirror::REVERSE_SIZE); // drho, or the mirror's sums
-  noslip = NOSLIP_PLAIN;
-  mirror = new DMP::WallMirror(lmp);
+  comm_reverse = MAX(1, DMP::WallMirror::REVERSE_SIZE);    // drho, or the mirror's sums
   rho0 = c0 = tait_b = nullptr;
   has_eos = nullptr;
   rho0_ij = c0_ij = mu = cut = gradfac = nullptr;
   uniform = 0;
   uni_h = uni_mu = uni_gf = 0.0;
-  vest_groupbit = 0;
   no_sph_fix = 0;
   packed = nullptr;
   nmax_packed = 0;
@@ -86,7 +83,6 @@ PairDMPSPH::PairDMPSPH(LAMMPS *lmp) : Pair(lmp)
 PairDMPSPH::~PairDMPSPH()
 {
   memory->destroy(packed);
-  delete mirror;
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(cutsq);
@@ -136,27 +132,7 @@ void PairDMPSPH::allocate()
 
 void PairDMPSPH::settings(int narg, char **arg)
 {
-  noslip = NOSLIP_PLAIN;
-  int iarg = 0;
-  while (iarg < narg) {
-    if (strcmp(arg[iarg], "noslip") == 0) {
-      if (iarg + 2 > narg)
-        error->all(FLERR,
-                   "pair_style dmp/sph: keyword 'noslip' needs a value, 'plain' or 'mirror'");
-      if (strcmp(arg[iarg + 1], "plain") == 0)
-        noslip = NOSLIP_PLAIN;
-      else if (strcmp(arg[iarg + 1], "mirror") == 0)
-        noslip = NOSLIP_MIRROR;
-      else
-        error->all(FLERR, "pair_style dmp/sph: noslip value '{}' is not 'plain' or 'mirror'",
-                   arg[iarg + 1]);
-      iarg += 2;
-    } else
-      error->all(FLERR,
-                 "pair_style dmp/sph: unknown keyword '{}'; the only keyword is 'noslip "
-                 "plain|mirror' (the SPH parameters go in 'pair_coeff I J rho0 c0 mu h')",
-                 arg[iarg]);
-  }
+  parse_noslip(narg, arg, false, "the SPH parameters go in 'pair_coeff I J rho0 c0 mu h'");
 }
 
 /* ----------------------------------------------------------------------
@@ -224,8 +200,9 @@ void PairDMPSPH::init_style()
   // each instance clears and accumulates drho: two would overwrite each other
   // (pair_match returns the n-th sub-style, or the only one for any n)
   if (force->pair_match("dmp/sph", 1, 1) != force->pair_match("dmp/sph", 1, 2))
-    error->all(FLERR, "pair_style dmp/sph may appear only once under pair_style hybrid: it owns "
-                      "the density rate drho; give all SPH type pairs to one dmp/sph sub-style");
+    error->all(FLERR,
+               "pair_style dmp/sph may appear only once under pair_style hybrid: it owns "
+               "the density rate drho; give all SPH type pairs to one dmp/sph sub-style");
 
   // which atoms carry a velocity estimate: those integrated by a fix
   // dmp/sph that moves them. Every other atom (walls, LSM particles moved
@@ -299,8 +276,9 @@ void PairDMPSPH::setup()
   // warned here, at the start of a run, not at every init (create_bonds,
   // write_data, ... also init the pair style, before the fixes exist)
   if (no_sph_fix && comm->me == 0)
-    error->warning(FLERR, "pair_style dmp/sph without any fix dmp/sph: densities will not "
-                          "evolve and no SPH particle moves with its velocity estimate");
+    error->warning(FLERR,
+                   "pair_style dmp/sph without any fix dmp/sph: densities will not "
+                   "evolve and no SPH particle moves with its velocity estimate");
 
   uniform = 1;
   uni_h = uni_mu = uni_gf = -1.0;
@@ -355,10 +333,12 @@ static constexpr double H_MAX_SPACINGS = 10.0;
 
 void PairDMPSPH::check_spacing(int t)
 {
-  if (t >= (int)mass_lo.size() || !(mass_hi[t] > 0.0) || !(rho0_ij[t][t] > 0.0)) return;
+  if (t >= (int) mass_lo.size() || !(mass_hi[t] > 0.0) || !(rho0_ij[t][t] > 0.0)) return;
   const int dim = domain->dimension;
   const double h = cut[t][t], r0 = rho0_ij[t][t];
-  auto spacing = [&](double m) { return dim == 2 ? std::sqrt(m / r0) : std::cbrt(m / r0); };
+  auto spacing = [&](double m) {
+    return dim == 2 ? std::sqrt(m / r0) : std::cbrt(m / r0);
+  };
   const double dx_hi = spacing(mass_hi[t]), dx_lo = spacing(mass_lo[t]);
   const char *rule = dim == 2 ? "rho0 dx^2 per particle in 2D" : "rho0 dx^3 per particle in 3D";
   if (h < H_MIN_SPACINGS * dx_hi)
@@ -404,8 +384,12 @@ void PairDMPSPH::check_removed_pairs()
                neighbor->skin, neighbor->skin / hmax, hmax, 0.2 * hmax);
 
   const std::vector<int> presence = DMP::type_presence(lmp, vest_groupbit);
-  auto fluid = [&](int t) { return (presence[t] & 1) != 0; };
-  auto present = [&](int t) { return (presence[t] & 2) != 0; };
+  auto fluid = [&](int t) {
+    return (presence[t] & 1) != 0;
+  };
+  auto present = [&](int t) {
+    return (presence[t] & 2) != 0;
+  };
   for (int i = 1; i <= n; i++)
     for (int j = i; j <= n; j++)
       if (has_eos[i] && has_eos[j] && !computed[i][j] &&
@@ -437,11 +421,8 @@ void PairDMPSPH::prepare_step()
   double *drho = DMP::state_drho(atom, state);
   std::memset(drho, 0, sizeof(double) * nall);
 
-  DMP::vest_from_v(atom, state, vest_groupbit);
-  DMP::forward_comm(comm, this);
-
   // walls: the SPH atoms no moving fix dmp/sph integrates
-  if (noslip == NOSLIP_MIRROR) mirror->compute(this, list, cut, has_eos, vest_groupbit, state);
+  double **uvisc = viscous_velocities(cut, has_eos);
 
   // ghosts' arrays are only valid after the forward communication
   const double *rho = DMP::state_rho(atom, state);
@@ -454,13 +435,13 @@ void PairDMPSPH::prepare_step()
   if (atom->nmax > nmax_packed) {
     nmax_packed = atom->nmax;
     memory->destroy(packed);
-    memory->create(packed, (bigint)nmax_packed * MAX_STRIDE, "pair:packed");
+    memory->create(packed, (bigint) nmax_packed * MAX_STRIDE, "pair:packed");
   }
 
   const int use_mirror = (noslip == NOSLIP_MIRROR);
   const int stride = 2 * dim + 3 + (use_mirror ? dim : 0);
   for (int i = 0; i < nall; i++) {
-    double *p = packed + (bigint)i * stride;
+    double *p = packed + (bigint) i * stride;
     const int t = type[i];
     const double m = rmass ? rmass[i] : mass[t];
     for (int d = 0; d < dim; d++) {
@@ -484,7 +465,7 @@ void PairDMPSPH::prepare_step()
     }
     p[2 * dim + 2] = m;
     if (use_mirror)
-      for (int d = 0; d < dim; d++) p[2 * dim + 3 + d] = mirror->uvisc[i][d];
+      for (int d = 0; d < dim; d++) p[2 * dim + 3 + d] = uvisc[i][d];
   }
 }
 
@@ -577,7 +558,7 @@ template <int DIM, int NEWTON, int UNIFORM, int MIRROR> void PairDMPSPH::eval(co
 
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
-    const double *pi = packed + (bigint)i * L::STRIDE;
+    const double *pi = packed + (bigint) i * L::STRIDE;
     const int itype = type[i];
     const double *cutsq_i = cutsq[itype];
     const double *cut_i = cut[itype];
@@ -600,7 +581,7 @@ template <int DIM, int NEWTON, int UNIFORM, int MIRROR> void PairDMPSPH::eval(co
     const int jnum = numneigh[i];
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
-      const double *pj = packed + (bigint)j * L::STRIDE;
+      const double *pj = packed + (bigint) j * L::STRIDE;
 
       double del[DIM], rsq = 0.0;
       for (int d = 0; d < DIM; d++) {
@@ -648,34 +629,15 @@ template <int DIM, int NEWTON, int UNIFORM, int MIRROR> void PairDMPSPH::eval(co
 
 /* ---------------------------------------------------------------------- */
 
-int PairDMPSPH::pack_forward_comm(int n, int *list_, double *buf, int /*pbc_flag*/, int * /*pbc*/)
+int PairDMPSPH::pack_reverse_own(int n, int first, double *buf)
 {
-  if (mirror->comm_active()) return mirror->pack_forward(n, list_, buf);
-  return DMP::pack_rho_vest(atom, state, n, list_, buf);
-}
-
-void PairDMPSPH::unpack_forward_comm(int n, int first, double *buf)
-{
-  if (mirror->comm_active())
-    mirror->unpack_forward(n, first, buf);
-  else
-    DMP::unpack_rho_vest(atom, state, n, first, buf);
-}
-
-int PairDMPSPH::pack_reverse_comm(int n, int first, double *buf)
-{
-  if (mirror->comm_active()) return mirror->pack_reverse(n, first, buf);
   const double *drho = DMP::state_drho(atom, state);
   for (int i = 0; i < n; i++) buf[i] = drho[first + i];
   return n;
 }
 
-void PairDMPSPH::unpack_reverse_comm(int n, int *list_, double *buf)
+void PairDMPSPH::unpack_reverse_own(int n, int *list_, double *buf)
 {
-  if (mirror->comm_active()) {
-    mirror->unpack_reverse(n, list_, buf);
-    return;
-  }
   double *drho = DMP::state_drho(atom, state);
   for (int k = 0; k < n; k++) drho[list_[k]] += buf[k];
 }
@@ -685,47 +647,14 @@ void PairDMPSPH::unpack_reverse_comm(int n, int *list_, double *buf)
 void PairDMPSPH::write_restart(FILE *fp)
 {
   write_restart_settings(fp);
-  for (int i = 1; i <= atom->ntypes; i++)
-    for (int j = i; j <= atom->ntypes; j++) {
-      fwrite(&setflag[i][j], sizeof(int), 1, fp);
-      if (setflag[i][j]) {
-        fwrite(&rho0_ij[i][j], sizeof(double), 1, fp);
-        fwrite(&c0_ij[i][j], sizeof(double), 1, fp);
-        fwrite(&mu[i][j], sizeof(double), 1, fp);
-        fwrite(&cut[i][j], sizeof(double), 1, fp);
-      }
-    }
+  DMP::write_pair_coeffs(fp, atom->ntypes, setflag, {rho0_ij, c0_ij, mu, cut});
 }
 
 void PairDMPSPH::read_restart(FILE *fp)
 {
   read_restart_settings(fp);
   allocate();
-  const int me = comm->me;
-  for (int i = 1; i <= atom->ntypes; i++)
-    for (int j = i; j <= atom->ntypes; j++) {
-      if (me == 0) utils::sfread(FLERR, &setflag[i][j], sizeof(int), 1, fp, nullptr, error);
-      MPI_Bcast(&setflag[i][j], 1, MPI_INT, 0, world);
-      if (!setflag[i][j]) continue;
-      double v[4];
-      if (me == 0) utils::sfread(FLERR, v, sizeof(double), 4, fp, nullptr, error);
-      MPI_Bcast(v, 4, MPI_DOUBLE, 0, world);
-      rho0_ij[i][j] = v[0];
-      c0_ij[i][j] = v[1];
-      mu[i][j] = v[2];
-      cut[i][j] = v[3];
-    }
-}
-
-void PairDMPSPH::write_restart_settings(FILE *fp)
-{
-  fwrite(&noslip, sizeof(int), 1, fp);
-}
-
-void PairDMPSPH::read_restart_settings(FILE *fp)
-{
-  if (comm->me == 0) utils::sfread(FLERR, &noslip, sizeof(int), 1, fp, nullptr, error);
-  MPI_Bcast(&noslip, 1, MPI_INT, 0, world);
+  DMP::read_pair_coeffs(lmp, fp, atom->ntypes, setflag, {rho0_ij, c0_ij, mu, cut});
 }
 
 void PairDMPSPH::write_data(FILE *fp)
@@ -752,25 +681,25 @@ void *PairDMPSPH::extract(const char *str, int &dim)
 {
   if (strcmp(str, "rho0") == 0) {
     dim = 1;
-    return (void *)rho0;
+    return (void *) rho0;
   }
   if (strcmp(str, "c0") == 0) {
     dim = 1;
-    return (void *)c0;
+    return (void *) c0;
   }
   if (strcmp(str, "cut") == 0) {
     dim = 2;
-    return (void *)cut;
+    return (void *) cut;
   }
   if (strcmp(str, "mu") == 0) {
     dim = 2;
-    return (void *)mu;
+    return (void *) mu;
   }
   return nullptr;
 }
 
 double PairDMPSPH::memory_usage()
 {
-  return Pair::memory_usage() + (double)nmax_packed * MAX_STRIDE * sizeof(double) +
-         mirror->memory_usage();
+  return Pair::memory_usage() + (double) nmax_packed * MAX_STRIDE * sizeof(double) +
+      mirror->memory_usage();
 }

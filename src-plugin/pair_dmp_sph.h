@@ -13,23 +13,16 @@ PairStyle(dmp/sph,PairDMPSPH);
 // clang-format on
 #else
 
-#  ifndef DMP_PAIR_DMP_SPH_H
-#    define DMP_PAIR_DMP_SPH_H
+#ifndef DMP_PAIR_DMP_SPH_H
+#define DMP_PAIR_DMP_SPH_H
 
-#    include "dmp_sph_state.h"
-#    include "pair.h"
+#include "dmp_wall_mirror.h"
 
-#    include <vector>
-
-namespace LAMMPS_NS {
-namespace DMP {
-class WallMirror;
-}
-} // namespace LAMMPS_NS
+#include <vector>
 
 namespace LAMMPS_NS {
 
-class PairDMPSPH : public Pair {
+class PairDMPSPH : public DMP::NoSlipPair {
  public:
   PairDMPSPH(class LAMMPS *);
   ~PairDMPSPH() override;
@@ -43,15 +36,8 @@ class PairDMPSPH : public Pair {
 
   void write_restart(FILE *) override;
   void read_restart(FILE *) override;
-  void write_restart_settings(FILE *) override;
-  void read_restart_settings(FILE *) override;
   void write_data(FILE *) override;
   void write_data_all(FILE *) override;
-
-  int pack_forward_comm(int, int *, double *, int, int *) override;
-  void unpack_forward_comm(int, int, double *) override;
-  int pack_reverse_comm(int, int, double *) override;
-  void unpack_reverse_comm(int, int *, double *) override;
 
   double memory_usage() override;
   void *extract(const char *, int &) override;
@@ -62,15 +48,10 @@ class PairDMPSPH : public Pair {
   int *has_eos;
   // per type pair: the coefficients as given, and what the loop uses
   double **rho0_ij, **c0_ij, **mu, **cut;
-  double **gradfac;             // (1/r) dW/dr = gradfac (h - r)^2
-  int uniform;                  // 1 if every set pair shares h and mu: no per-pair lookups
-  double uni_h, uni_mu, uni_gf; // their common values when uniform
+  double **gradfac;                // (1/r) dW/dr = gradfac (h - r)^2
+  int uniform;                     // 1 if every set pair shares h and mu: no per-pair lookups
+  double uni_h, uni_mu, uni_gf;    // their common values when uniform
 
-  enum { NOSLIP_PLAIN, NOSLIP_MIRROR };
-  int noslip; // how wall particles enter the viscous term
-
-  DMP::SPHStateIndex state;
-  int vest_groupbit; // atoms integrated by a non-stationary fix dmp/sph
   int no_sph_fix;    // no fix dmp/sph at all: warn when a run starts
 
   // per-atom packed copy of what the pair loop reads (owned + ghost),
@@ -78,11 +59,13 @@ class PairDMPSPH : public Pair {
   double *packed;
   int nmax_packed;
 
-  DMP::WallMirror *mirror; // noslip mirror: wall velocities of the viscous term
-
   // input checks (once per run, off the step loop)
-  int **computed;                       // init_one(i, j) was called this init: the pair is ours
-  std::vector<double> mass_lo, mass_hi; // per type: smallest and largest particle mass
+  int **computed;                          // init_one(i, j) was called this init: the pair is ours
+  std::vector<double> mass_lo, mass_hi;    // per type: smallest and largest particle mass
+
+  // reverse communication outside the mirror's: drho
+  int pack_reverse_own(int, int, double *) override;
+  void unpack_reverse_own(int, int *, double *) override;
 
   void allocate();
   void prepare_step();
@@ -93,7 +76,7 @@ class PairDMPSPH : public Pair {
   void check_removed_pairs();
 };
 
-} // namespace LAMMPS_NS
+}    // namespace LAMMPS_NS
 
-#  endif
+#endif
 #endif

@@ -33,7 +33,7 @@ LammpsInstance::LammpsInstance()
 {
   const char *args[] = {"dmptest", "-log", "none", "-echo", "none", "-screen", "none", "-nocite"};
   int argc = sizeof(args) / sizeof(args[0]);
-  lmp = new LAMMPS(argc, (char **)args, MPI_COMM_WORLD);
+  lmp = new LAMMPS(argc, (char **) args, MPI_COMM_WORLD);
   if (verbose()) {
     lmp->screen = stderr;
     lmp->input->one("echo screen");
@@ -132,11 +132,11 @@ ResultByTag LammpsInstance::results() const
 double hash_unit(tagint tag, int channel)
 {
   uint64_t z =
-      (uint64_t)tag * 0x9E3779B97F4A7C15ULL + (uint64_t)(channel + 1) * 0xBF58476D1CE4E5B9ULL;
+      (uint64_t) tag * 0x9E3779B97F4A7C15ULL + (uint64_t) (channel + 1) * 0xBF58476D1CE4E5B9ULL;
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
   z = z ^ (z >> 31);
-  return 2.0 * ((double)(z >> 11) / 9007199254740992.0) - 1.0;
+  return 2.0 * ((double) (z >> 11) / 9007199254740992.0) - 1.0;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -153,4 +153,4 @@ void LammpsTest::TearDown()
   lmp = nullptr;
 }
 
-} // namespace DMPTest
+}    // namespace DMPTest

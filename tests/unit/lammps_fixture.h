@@ -92,6 +92,6 @@ class LammpsTest : public ::testing::Test {
   void commands(const std::vector<std::string> &lines) { inst->commands(lines); }
 };
 
-} // namespace DMPTest
+}    // namespace DMPTest
 
 #endif

@@ -137,7 +137,7 @@ void build_bulk(LammpsInstance &L, const Bulk &c, const std::vector<std::string>
   L.command("run 0");
 }
 
-} // namespace
+}    // namespace
 
 /* ----------------------------------------------------------------------
    every pair force enters i and j with opposite signs, so the total force
@@ -170,9 +170,7 @@ TEST_P(PairMomentum, TotalForceVanishes)
         << "direction " << d << ": sum " << sum[d] << ", sum of |f| " << abssum[d];
   }
   EXPECT_GT(drho_abs, 0.0);
-  if (c.dim == 2) {
-    EXPECT_EQ(abssum[2], 0.0) << "a 2D run must not produce z forces";
-  }
+  if (c.dim == 2) { EXPECT_EQ(abssum[2], 0.0) << "a 2D run must not produce z forces"; }
 }
 
 static std::vector<Bulk> all_bulk()
@@ -527,12 +525,12 @@ class PairDeathTest : public LammpsTest {
 };
 
 // one statement for EXPECT_EXIT: route messages to stderr, then run lines
-#define EXPECT_LAMMPS_ERROR(lines, regex)                                                          \
-  EXPECT_EXIT(                                                                                     \
-      {                                                                                            \
-        inst->messages_to_stderr();                                                                \
-        inst->commands_or_exit(lines);                                                             \
-      },                                                                                           \
+#define EXPECT_LAMMPS_ERROR(lines, regex) \
+  EXPECT_EXIT(                            \
+      {                                   \
+        inst->messages_to_stderr();       \
+        inst->commands_or_exit(lines);    \
+      },                                  \
       ::testing::ExitedWithCode(1), regex)
 
 TEST_F(PairDeathTest, PairStyleUnknownKeyword)
@@ -557,6 +555,23 @@ TEST_F(PairDeathTest, PairStyleNoslipMissingValue)
   EXPECT_LAMMPS_ERROR({"pair_style dmp/sph noslip"},
                       "ERROR: pair_style dmp/sph: keyword 'noslip' needs a value, 'plain' or "
                       "'mirror'");
+}
+
+// dmp/fsi shares the noslip parser, with its stricter grammar: nothing or exactly one
+// 'noslip plain|mirror', any other argument list named from its first word
+TEST_F(PairDeathTest, FsiNoslipBadValueNamesFirstWord)
+{
+  base();
+  EXPECT_LAMMPS_ERROR({"pair_style dmp/fsi noslip sideways"},
+                      "ERROR: pair_style dmp/fsi: unexpected arguments starting at 'noslip'; the "
+                      "only keyword is 'noslip plain\\|mirror' \\(the coefficients go in");
+}
+
+TEST_F(PairDeathTest, FsiNoslipOnlyOnce)
+{
+  base();
+  EXPECT_LAMMPS_ERROR({"pair_style dmp/fsi noslip mirror noslip plain"},
+                      "ERROR: pair_style dmp/fsi: unexpected arguments starting at 'noslip'");
 }
 
 TEST_F(PairDeathTest, PairCoeffNeedsSixValues)
@@ -606,16 +621,18 @@ TEST_F(PairDeathTest, MissingCrossPair)
   set_rho();
   commands({"pair_style dmp/sph", "pair_coeff 1 1 1000 10 1e-3 2.5e-4",
             "pair_coeff 2 2 1000 10 1e-3 2.5e-4"});
-  EXPECT_LAMMPS_ERROR({"run 0"}, "ERROR: pair_style dmp/sph: no pair_coeff for types 1 2; add "
-                                 "'pair_coeff 1 2 rho0 c0 mu h'");
+  EXPECT_LAMMPS_ERROR({"run 0"},
+                      "ERROR: pair_style dmp/sph: no pair_coeff for types 1 2; add "
+                      "'pair_coeff 1 2 rho0 c0 mu h'");
 }
 
 TEST_F(PairDeathTest, MissingStateProperty)
 {
   base(false);
   with_pair();
-  EXPECT_LAMMPS_ERROR({"run 0"}, "ERROR: pair_style dmp/sph needs the per-atom SPH property "
-                                 "'rho', which is not defined; .*property/atom");
+  EXPECT_LAMMPS_ERROR({"run 0"},
+                      "ERROR: pair_style dmp/sph needs the per-atom SPH property "
+                      "'rho', which is not defined; .*property/atom");
 }
 
 TEST_F(PairDeathTest, FixUnknownKeyword)
@@ -664,8 +681,9 @@ TEST_F(PairDeathTest, ZeroDensityInPair)
 {
   base();
   with_pair();
-  EXPECT_LAMMPS_ERROR({"run 0"}, "ERROR on proc 0: pair_style dmp/sph: atom [0-9]+ \\(type "
-                                 "[12]\\) has density 0; set the initial density");
+  EXPECT_LAMMPS_ERROR({"run 0"},
+                      "ERROR on proc 0: pair_style dmp/sph: atom [0-9]+ \\(type "
+                      "[12]\\) has density 0; set the initial density");
 }
 
 // with one, the fix reports it first, before any force is computed
@@ -674,8 +692,9 @@ TEST_F(PairDeathTest, ZeroDensityInFix)
   base();
   with_pair();
   commands({"fix sph all dmp/sph", "timestep 1e-6"});
-  EXPECT_LAMMPS_ERROR({"run 0"}, "ERROR on proc 0: fix sph dmp/sph: atom [0-9]+ has density 0; "
-                                 "give every SPH particle its density");
+  EXPECT_LAMMPS_ERROR({"run 0"},
+                      "ERROR on proc 0: fix sph dmp/sph: atom [0-9]+ has density 0; "
+                      "give every SPH particle its density");
 }
 
 // the control: the same input with densities set runs through, so the

@@ -35,7 +35,7 @@ double simpson(const std::function<double(double)> &g, double a, double b, int n
   return sum * dr / 3.0;
 }
 
-} // namespace
+}    // namespace
 
 /* ----------------------------------------------------------------------
    normalisation: integrating over 1.5 h (not just h) also catches a kernel
@@ -45,8 +45,11 @@ double simpson(const std::function<double(double)> &g, double a, double b, int n
 TEST(LucyKernel, Normalised2D)
 {
   for (double h : HS) {
-    const double integral =
-        simpson([h](double r) { return 2.0 * PI * r * DMP::lucy_w(2, r, h); }, 0.0, 1.5 * h, 3000);
+    const double integral = simpson(
+        [h](double r) {
+          return 2.0 * PI * r * DMP::lucy_w(2, r, h);
+        },
+        0.0, 1.5 * h, 3000);
     EXPECT_NEAR(integral, 1.0, 1e-6) << "h = " << h;
   }
 }
@@ -55,7 +58,10 @@ TEST(LucyKernel, Normalised3D)
 {
   for (double h : HS) {
     const double integral = simpson(
-        [h](double r) { return 4.0 * PI * r * r * DMP::lucy_w(3, r, h); }, 0.0, 1.5 * h, 3000);
+        [h](double r) {
+          return 4.0 * PI * r * r * DMP::lucy_w(3, r, h);
+        },
+        0.0, 1.5 * h, 3000);
     EXPECT_NEAR(integral, 1.0, 1e-6) << "h = " << h;
   }
 }
@@ -65,7 +71,7 @@ TEST(LucyKernel, Normalised3D)
 TEST(LucyKernel, Normalised2DCartesian)
 {
   const double h = 2.5e-4;
-  const int n = 1000; // cells per side of the square [-h, h]^2
+  const int n = 1000;    // cells per side of the square [-h, h]^2
   const double dx = 2.0 * h / n;
   double sum = 0.0;
   for (int a = 0; a < n; a++)
