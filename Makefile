@@ -14,7 +14,7 @@ export OMPI_ALLOW_RUN_AS_ROOT := 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export OMP_NUM_THREADS := 1
 
-.PHONY: all setup build peer host-2025 build-2025 test test-unit test-python test-2025 test-unit-2025 test-python-2025 run run-quick sweep validation bench bench-valve clean format
+.PHONY: all setup build peer host-2025 build-2025 lint test test-unit test-python test-2025 test-unit-2025 test-python-2025 run run-quick sweep validation bench bench-valve clean format format-check
 
 all: build
 
@@ -48,6 +48,11 @@ build-2025: host-2025 $(BUILD25)/CMakeCache.txt
 test-unit: build
 	cd $(BUILD) && ctest --output-on-failure
 
+# the Python lint (Debian's pyflakes: unused imports and variables, undefined names)
+PYTHON_SOURCES := geometry analysis bench tests/python inputs/include
+lint: setup
+	$(PY) -m pyflakes $(PYTHON_SOURCES)
+
 test-python: build peer
 	$(PY) -m pytest -q tests/python
 
@@ -63,7 +68,7 @@ test-python-2025: build build-2025
 
 test-2025: test-unit-2025 test-python-2025
 
-test: test-unit test-python test-unit-2025 test-python-2025
+test: lint format-check test-unit test-python test-unit-2025 test-python-2025
 
 # The main job: the valve scene (inputs/valve.in, small preset, one
 # contraction cycle of 3 s) on all cores, then its figures (velocity field,
@@ -107,17 +112,24 @@ validation: build
 	$(PY) -m analysis.plot_channel poiseuille $(RESULTS)/poiseuille --res 10 20 40
 
 bench: build peer
-	$(PY) bench/sph_throughput.py --out $(RESULTS)/bench
-	$(PY) bench/valve_speed_error.py --out $(RESULTS)/bench-valve
-	$(PY) bench/valve_scaling.py --out $(RESULTS)/bench-scaling
+	$(PY) -m bench.sph_throughput --out $(RESULTS)/bench
+	$(PY) -m bench.valve_speed_error --out $(RESULTS)/bench-valve
+	$(PY) -m bench.valve_scaling --out $(RESULTS)/bench-scaling
 
 # speed against error and scaling of the valve only (~25 min on 2 cores)
 bench-valve: build
-	$(PY) bench/valve_speed_error.py --out $(RESULTS)/bench-valve
-	$(PY) bench/valve_scaling.py --out $(RESULTS)/bench-scaling
+	$(PY) -m bench.valve_speed_error --out $(RESULTS)/bench-valve
+	$(PY) -m bench.valve_scaling --out $(RESULTS)/bench-scaling
 
+# the C++ style (.clang-format: LAMMPS's); format-check fails on any file format would change.
+# Pinned to Debian bookworm's clang-format 14 (scripts/setup.sh): versions format differently
+CLANG_FORMAT := clang-format-14
+CXX_SOURCES := $(wildcard src-plugin/*.cpp src-plugin/*.h tests/unit/*.cpp tests/unit/*.h)
 format:
-	clang-format -i src-plugin/*.cpp src-plugin/*.h tests/unit/*.cpp
+	$(CLANG_FORMAT) -i $(CXX_SOURCES)
+
+format-check: setup
+	$(CLANG_FORMAT) --dry-run --Werror $(CXX_SOURCES)
 
 clean:
 	rm -rf $(BUILD) $(BUILD25) $(RESULTS)

@@ -1,11 +1,12 @@
 """Agglomerates of sticky particles in a LAMMPS dump: counts, sizes, near the leaflets.
 
-  /usr/bin/python3 -m analysis.agglomerates DUMP [--json valve.json] [--cutoff C]
+  /usr/bin/python3 -m analysis.agglomerates DUMP [--scene build/valve/tiny-s1] [--cutoff C]
                                                  [--sticky-type 2] [--out DIR]
 
 **Definition.** An agglomerate is a connected component of the graph whose nodes are the
-sticky particles (type ``--sticky-type``, 2 in every deck here) and whose edges join the
-pairs closer than the cutoff, distances taken with periodic images (minimum image). A
+sticky particles (type ``--sticky-type``: the scene's, else 2 as in every deck here) and
+whose edges join the pairs closer than the cutoff, distances taken with periodic images
+(minimum image). A
 sticky particle with no partner is an agglomerate of size 1, so the mean size is
 N_sticky / N_agglomerates and starts at 1 as in the paper's Figure 4. This is the
 partition LAMMPS's ``compute cluster/atom`` makes (``examples/agglomeration_box``); the
@@ -21,8 +22,9 @@ separates, so a pair displaced there is pulled back ever harder: it is held. Bey
 inflection point the attraction weakens with distance and a pair can be torn apart. The
 minimum sqrt(2) r* = 1.41 r* lies inside the cutoff, the potential's own cutoff 3 r*
 outside it. "Closer than" is strict (d < cutoff), as in ``compute cluster/atom``.
-r* is 1e-4 m unless ``--rstar`` or the ``derived.rstar`` of ``--json`` (the valve.json of
-``geometry/valve.py``) says otherwise; ``--cutoff`` (metres) overrides all of that.
+r* is 1e-4 m unless ``--rstar`` or the scene of ``--scene`` (a folder of ``geometry.valve``
+or its valve.json, read by ``geometry.scene.load``) says otherwise; ``--cutoff`` (metres)
+overrides all of that.
 
 **Periodicity** comes from the dump's ``ITEM: BOX BOUNDS`` flags (``pp`` periodic, anything
 else not): x in the valve (``pp ff pp``), x and y in the agglomeration box (``pp pp pp``);
@@ -42,7 +44,7 @@ added back, so positions are LAMMPS's again (to float32 precision, ~1e-7 relativ
 any region test. Other dumps (e.g. ``id type x y c_clus`` of the agglomeration box, which
 has no z column) go through a small numpy reader (``--reader numpy`` forces it).
 
-**Near the leaflets** (with ``--json``): valve.json's ``near_leaflet`` polygons (one per
+**Near the leaflets** (with ``--scene``): the scene's ``near_leaflet`` polygons (one per
 valve, absolute coordinates; the sinus pockets and a band along the leaflets). An
 agglomerate is *near* when its **centre** lies inside a polygon (default,
 ``--region-rule centre``; the centre is the periodic (circular) mean of its members'
@@ -56,7 +58,7 @@ without its extension:
 
 * ``STEM_agglomerates.csv``: per frame ``frame, timestep, time, n_sticky,
   n_agglomerates, mean_size, largest, n_singles, n_near, mean_near, largest_near, n_far,
-  mean_far, largest_far`` (region columns ``nan`` without ``--json``; ``time`` from an
+  mean_far, largest_far`` (region columns ``nan`` without ``--scene``; ``time`` from an
   ``ITEM: TIME`` header, else timestep x ``--dt``, else ``nan``);
 * ``STEM_sizes.csv``: the size distribution of the last frame (``size, count``);
 * ``STEM_sizes_all.csv``: the distribution of every frame (``frame, timestep, size,
@@ -65,11 +67,10 @@ without its extension:
 
 The last line printed is
 ``AGGLOMERATES frames=... sticky=... clusters=... mean_size=... largest=...``
-(the last frame; ``mean_near=... mean_far=...`` added with ``--json``).
+(the last frame; ``mean_near=... mean_far=...`` added with ``--scene``).
 """
 import argparse
 import csv
-import json
 import math
 import os
 import sys
@@ -82,8 +83,13 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from analysis import dumps
+from analysis.dumps import Header
+from geometry.scene import load as load_scene
+
 CUTOFF_FACTOR = math.sqrt(10.0 / 3.0)   # inflection point of the 4-2 potential, in r*
 RSTAR_DEFAULT = 1e-4
+STICKY_DEFAULT = 2                      # the sticky type of every deck here (a scene says its own)
 COLUMNS = ("frame", "timestep", "time", "n_sticky", "n_agglomerates", "mean_size", "largest",
            "n_singles", "n_near", "mean_near", "largest_near", "n_far", "mean_far",
            "largest_far")
@@ -99,26 +105,11 @@ def _log(msg, quiet=False):
 # Parameters
 # ---------------------------------------------------------------------------------------
 
-def read_valve_json(path):
-    with open(path) as f:
-        return json.load(f)
-
-
-def rstar_from_json(meta):
-    """r* of the sticky-sticky 4-2 potential in a valve.json: derived.rstar (else params)."""
-    for section in ("derived", "params"):
-        if "rstar" in meta.get(section, {}):
-            return float(meta[section]["rstar"])
-    if "rstar" in meta:
-        return float(meta["rstar"])
-    raise KeyError("no 'rstar' in the JSON (looked in derived, params and the top level)")
-
-
-def polygons_from_json(meta):
-    """{name: (n, 2) array} of the near-leaflet polygons of a valve.json."""
-    if "near_leaflet" not in meta:
-        raise KeyError("the JSON has no 'near_leaflet' polygons (not a geometry.valve JSON?)")
-    return {k: np.asarray(v, dtype=float) for k, v in meta["near_leaflet"].items()}
+def scene_options(scene, regions=True):
+    """analyse()'s cutoff, sticky type and (regions) near-leaflet polygons for a valve
+    scene (geometry.scene.load())."""
+    return dict(cutoff=default_cutoff(scene.rstar), sticky_type=scene.types["sticky"],
+                polygons=scene.near_leaflet if regions else None)
 
 
 def default_cutoff(rstar=RSTAR_DEFAULT):
@@ -128,83 +119,6 @@ def default_cutoff(rstar=RSTAR_DEFAULT):
 # ---------------------------------------------------------------------------------------
 # Dump headers and frames
 # ---------------------------------------------------------------------------------------
-
-@dataclass
-class Header:
-    """One frame's header: timestep, optional time, atoms, box flags and bounds, columns."""
-    step: int
-    natoms: int
-    flags: tuple
-    lo: np.ndarray
-    hi: np.ndarray
-    columns: list
-    time: float = None
-    units: str = None
-    triclinic: bool = False
-
-    @property
-    def periodic(self):
-        return tuple(f == "pp" for f in self.flags)
-
-
-def _skip(fh, n):
-    for _ in range(n):
-        if not fh.readline():
-            raise ValueError("dump ends inside a frame's atom lines")
-
-
-def _read_header(fh):
-    """Reads the ITEM lines of the next frame up to and including 'ITEM: ATOMS'.
-    Returns a Header, or None at the end of the file."""
-    vals = {}
-    while True:
-        line = fh.readline()
-        if not line:
-            if vals:
-                raise ValueError("dump ends inside a frame header")
-            return None
-        if not line.startswith("ITEM:"):
-            if not line.strip():
-                continue
-            raise ValueError(f"unexpected line in a dump header: {line.strip()[:80]!r}")
-        item = line[5:].strip()
-        if item.startswith("TIMESTEP"):
-            vals["step"] = int(fh.readline().split()[0])
-        elif item.startswith("TIME"):
-            vals["time"] = float(fh.readline().split()[0])
-        elif item.startswith("UNITS"):
-            vals["units"] = fh.readline().strip()
-        elif item.startswith("NUMBER OF ATOMS"):
-            vals["natoms"] = int(fh.readline().split()[0])
-        elif item.startswith("BOX BOUNDS"):
-            words = item.split()[2:]
-            tri = len(words) >= 3 and words[0] == "xy"
-            flags = tuple(words[3:6] if tri else words[:3]) or ("pp", "pp", "pp")
-            b = np.array([[float(v) for v in fh.readline().split()] for _ in range(3)])
-            vals.update(flags=flags, lo=b[:, 0].copy(), hi=b[:, 1].copy(), triclinic=tri)
-        elif item.startswith("ATOMS"):
-            missing = {"step", "natoms", "lo"} - set(vals)
-            if missing:
-                raise ValueError(f"frame header lacks {sorted(missing)}")
-            return Header(columns=item.split()[1:], **vals)
-        else:                                   # an unknown item: one value line
-            fh.readline()
-
-
-def scan_headers(path):
-    """Headers of every frame (the atom lines skipped)."""
-    headers = []
-    with open(path) as fh:
-        while True:
-            h = _read_header(fh)
-            if h is None:
-                break
-            _skip(fh, h.natoms)
-            headers.append(h)
-    if not headers:
-        raise ValueError(f"{path}: no frame ('ITEM: ATOMS') found; is it a LAMMPS text dump?")
-    return headers
-
 
 def mdanalysis_can_read(headers):
     """Whether MDAnalysis 2.4's DumpReader reads these frames correctly (see the docstring)."""
@@ -218,7 +132,8 @@ def mdanalysis_can_read(headers):
 
 
 @dataclass
-class Frame:
+class StickyFrame:
+    """One frame's sticky atoms."""
     index: int
     header: Header
     ids: np.ndarray                 # sorted atom IDs of the selected (sticky) atoms
@@ -247,48 +162,39 @@ def _frames_mdanalysis(path, headers, sticky_type, dim):
             raise ValueError(f"frame {k}: MDAnalysis step {ts.data.get('step')}, header {h.step}")
         # MDAnalysis 2.4 subtracts (xlo, ylo, zlo): add it back
         pos = ts.positions[sel, :dim].astype(np.float64) + h.lo[:dim]
-        yield Frame(k, h, ids, pos, "mdanalysis")
+        yield StickyFrame(k, h, ids, pos, "mdanalysis")
 
 
-def _coords_numpy(data, cols, h, dim):
+def _coords(cols, h, dim):
     names = "xyz"[:dim]
     for suffix in ("", "u"):
         if all(n + suffix in cols for n in names):
-            return np.column_stack([data[:, cols[n + suffix]] for n in names])
+            return np.column_stack([cols[n + suffix] for n in names])
     for suffix in ("s", "su"):
         if all(n + suffix in cols for n in names):
-            frac = np.column_stack([data[:, cols[n + suffix]] for n in names])
+            frac = np.column_stack([cols[n + suffix] for n in names])
             return h.lo[:dim] + frac * (h.hi - h.lo)[:dim]
     raise ValueError(f"no {dim}D coordinate columns among {list(cols)}")
 
 
 def _frames_numpy(path, sticky_type, dim):
-    with open(path) as fh:
-        k = 0
-        while True:
-            h = _read_header(fh)
-            if h is None:
-                return
-            if h.triclinic:
-                raise ValueError("triclinic boxes are not supported")
-            text = "".join(fh.readline() for _ in range(h.natoms))
-            data = np.array(text.split(), dtype=float).reshape(h.natoms, len(h.columns))
-            cols = {c: i for i, c in enumerate(h.columns)}
-            if "type" not in cols or "id" not in cols:
-                raise ValueError("the dump needs 'id' and 'type' columns")
-            data = data[np.argsort(data[:, cols["id"]], kind="stable")]
-            data = data[data[:, cols["type"]].astype(int) == int(sticky_type)]
-            pos = _coords_numpy(data, cols, h, dim)
-            extra = {c: data[:, i] for c, i in cols.items()}
-            yield Frame(k, h, data[:, cols["id"]].astype(np.int64), pos, "numpy", extra)
-            k += 1
+    for k, (h, atoms) in enumerate(dumps.iter_frames(path)):
+        if h.triclinic:
+            raise ValueError("triclinic boxes are not supported")
+        if "type" not in atoms or "id" not in atoms:
+            raise ValueError("the dump needs 'id' and 'type' columns")
+        order = np.argsort(atoms["id"], kind="stable")
+        sel = order[atoms["type"][order].astype(int) == int(sticky_type)]
+        cols = {c: v[sel] for c, v in atoms.items()}
+        yield StickyFrame(k, h, cols["id"].astype(np.int64), _coords(cols, h, dim), "numpy",
+                          cols)
 
 
-def iter_frames(path, sticky_type=2, dim=2, reader="auto", headers=None):
+def sticky_frames(path, sticky_type=STICKY_DEFAULT, dim=2, reader="auto", headers=None):
     """Frames of a dump restricted to the sticky atoms, positions in LAMMPS coordinates.
     reader: 'auto' (MDAnalysis where it can read the dump, else numpy), 'mdanalysis',
     'numpy'."""
-    headers = headers if headers is not None else scan_headers(path)
+    headers = headers if headers is not None else dumps.scan_headers(path)
     if reader == "auto":
         reader = "mdanalysis" if mdanalysis_can_read(headers) else "numpy"
     if reader == "mdanalysis":
@@ -419,15 +325,15 @@ def partition(ids, labels):
     return {frozenset(g.tolist()) for g in np.split(ids[order], cuts)} if len(ids) else set()
 
 
-def analyse(path, cutoff, sticky_type=2, dim=2, periodic=None, polygons=None,
+def analyse(path, cutoff, sticky_type=STICKY_DEFAULT, dim=2, periodic=None, polygons=None,
             region_rule="centre", reader="auto", dt=None, quiet=True):
     """All frames of a dump. Returns (rows, distributions, last Frame, last labels)."""
-    headers = scan_headers(path)
+    headers = dumps.scan_headers(path)
     nf = len(headers)
     rows, dists = [], []
     frame = labels = None
     t0 = time.time()
-    for frame in iter_frames(path, sticky_type, dim, reader, headers):
+    for frame in sticky_frames(path, sticky_type, dim, reader, headers):
         h = frame.header
         per = tuple(periodic) if periodic is not None else h.periodic
         row, labels, sizes = analyse_positions(frame.pos, h.lo, h.hi, per, cutoff, polygons,
@@ -520,14 +426,18 @@ def parse_args(argv):
         prog="python3 -m analysis.agglomerates",
         description="Agglomerates (connected components of sticky particles closer than a "
                     "cutoff, periodic images included) in a LAMMPS text dump: per-frame "
-                    "counts and sizes, near the leaflets with --json.")
+                    "counts and sizes, near the leaflets with --scene.")
     ap.add_argument("dump", help="LAMMPS text dump (id, type and coordinate columns)")
-    ap.add_argument("--json", help="valve.json of geometry.valve: r* and near_leaflet polygons")
+    ap.add_argument("--scene", "--json", dest="scene",
+                    help="the valve scene (its folder or valve.json; geometry.scene.load): "
+                         "r*, the sticky type and the near-leaflet polygons")
     ap.add_argument("--cutoff", type=float,
                     help="cluster cutoff in metres (default sqrt(10/3) r*)")
     ap.add_argument("--rstar", type=float,
-                    help=f"r* of the 4-2 potential (default: the JSON's, else {RSTAR_DEFAULT})")
-    ap.add_argument("--sticky-type", type=int, default=2)
+                    help=f"r* of the 4-2 potential (default: the scene's, else {RSTAR_DEFAULT})")
+    ap.add_argument("--sticky-type", type=int,
+                    help=f"atom type of the sticky particles (default: the scene's, else "
+                         f"{STICKY_DEFAULT}, that of every deck here)")
     ap.add_argument("--periodic", type=parse_periodic,
                     help="periodic dimensions, e.g. 'x', 'xy', 'none' (default: the dump's "
                          "BOX BOUNDS flags)")
@@ -545,10 +455,12 @@ def parse_args(argv):
 
 def main(argv=None):
     args = parse_args(argv)
-    meta = read_valve_json(args.json) if args.json else None
-    rstar = args.rstar or (rstar_from_json(meta) if meta else RSTAR_DEFAULT)
+    scene = load_scene(args.scene) if args.scene else None
+    rstar = args.rstar or (scene.rstar if scene else RSTAR_DEFAULT)
     cutoff = args.cutoff or default_cutoff(rstar)
-    polygons = polygons_from_json(meta) if meta else None
+    polygons = scene.near_leaflet if scene else None
+    if args.sticky_type is None:
+        args.sticky_type = scene.types["sticky"] if scene else STICKY_DEFAULT
     out = args.out or os.path.dirname(os.path.abspath(args.dump))
     os.makedirs(out, exist_ok=True)
     stem = os.path.splitext(os.path.basename(args.dump))[0]

@@ -15,7 +15,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from analysis.validate import (TSTARS, analytic, channel_arguments, channel_errors,  # noqa: E402
-                               dump_path, read_dump)
+                               dump_path)
+from analysis.dumps import read_dump  # noqa: E402
 
 
 def plot(flow, out, resolutions, L, nu, drive):

@@ -17,10 +17,10 @@ the driver calls last (``--no-report`` skips it).
 
 **eps at another resolution** (``--eps-scale``, default ``mass``). The paper's eps (J per m)
 belongs to its dx = 1e-4 m. The deck's particle mass rho0 dx^2 and fluid-solid Krep already
-scale with (dx / 1e-4)^2 (geometry/valve.py), so the kinetic energy that breaks a pair and
+scale with (dx / 1e-4)^2 (geometry/rules.py), so the kinetic energy that breaks a pair and
 the well depth eps keep their ratio when eps scales the same way: the run gets eps_run =
-eps (dx / 1e-4)^2 and the folders, tables and figures keep the paper-equivalent eps.
-``--eps-scale none`` passes eps as it is.
+eps x the scene's eps_scale, (dx / 1e-4)^2, and the folders, tables and figures keep the
+paper-equivalent eps. ``--eps-scale none`` passes eps as it is.
 
 **Progress** every ``--progress`` seconds: runs done, each running run's simulated time (the
 last row of its valve_thermo.txt) and an estimated time left from the rates measured so far.
@@ -29,18 +29,17 @@ import argparse
 import json
 import os
 import shutil
-import subprocess
 import sys
 import time
 
-ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
-if ROOT not in sys.path:
-    sys.path.insert(0, ROOT)
-
-from analysis import agglomerates, valve_plots  # noqa: E402
+from analysis import valve_plots
+from analysis.paths import ROOT, VALVE_DECK
+from analysis import lmp
+from analysis.cli import positive, var_option
+from geometry import scene as scenes
+from geometry.params import GeometryError
 
 DEFAULT_EPS = (1e-16, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 2e-5)
-DX_REF = 1e-4  # the paper's particle spacing, to which its eps values belong
 
 
 class SweepError(RuntimeError):
@@ -51,61 +50,26 @@ def eps_label(eps):
     return f"eps_{eps:.3g}".replace("+", "")
 
 
-def parse_var(text):
-    if "=" not in text:
-        raise argparse.ArgumentTypeError(f"--var takes NAME=VALUE, got {text!r}")
-    k, v = text.split("=", 1)
-    if not k or not v:
-        raise argparse.ArgumentTypeError(f"--var takes NAME=VALUE, got {text!r}")
-    return k, v
-
-
-def positive(text):
-    v = float(text)
-    if not v > 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
-    return v
-
-
-def env_for_mpi():
-    env = dict(os.environ)
-    env.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
-    env.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
-    env.setdefault("OMP_NUM_THREADS", "1")
-    return env
-
-
-def ensure_geometry(preset, seed, geom, quiet=False):
-    """Generates the scene once before any run starts (parallel runs would race for it)."""
-    if os.path.isfile(os.path.join(geom, "valve.data")):
-        return
-    cmd = [sys.executable, "-m", "geometry.valve", "--preset", preset, "--seed", str(seed),
-           "--out", geom]
-    if not quiet:
-        print(f"[sweep] generating the {preset} scene (seed {seed}) in {geom}", flush=True)
-    res = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
-    if res.returncode != 0:
-        raise SweepError(f"geometry.valve failed for preset {preset}:\n{res.stderr[-2000:]}")
-
-
-def run_parameters(args, geom_meta):
+def run_parameters(args, scene):
     """What decides a run's result: compared with done.json to skip or refuse a folder."""
     return {"preset": args.preset, "seed": args.seed, "time": args.time,
             "period": args.period, "nframes": args.nframes, "eps_scale": args.eps_scale,
-            "dx": geom_meta["derived"]["dx"], "np": args.np, "vars": dict(args.var)}
+            "dx": scene.dx, "np": args.np, "vars": dict(args.var)}
 
 
-def eps_for_run(eps, scale, dx):
-    return eps * (dx / DX_REF) ** 2 if scale == "mass" else eps
+def eps_for_run(eps, how, scene):
+    """The eps a run gets for the paper-equivalent eps: scaled to the scene's dx (mass) or
+    as it is (none)."""
+    return eps * scene.eps_scale if how == "mass" else eps
 
 
 class Run:
     """One eps of the sweep: its folder, command and state."""
 
-    def __init__(self, eps, args, geom, params, meta):
+    def __init__(self, eps, args, geom, params, scene):
         self.eps = eps
-        self.meta = meta    # the scene's valve.json
-        self.eps_run = eps_for_run(eps, args.eps_scale, params["dx"])
+        self.scene = scene
+        self.eps_run = eps_for_run(eps, args.eps_scale, scene)
         self.folder = os.path.join(args.out, eps_label(eps))
         self.params = dict(params, eps=eps, eps_run=self.eps_run)
         self.time = args.time
@@ -117,17 +81,12 @@ class Run:
         # lazily, so an edit of inputs/valve.in during a long sweep would otherwise reach the
         # runs mid-way; the copy also records the deck each result came from
         self.deck = os.path.join(self.folder, "valve.in")
-        cmd = [args.lmp, "-in", self.deck, "-log", self.log,
-               "-screen", "none", "-var", "dmp_root", ROOT, "-var", "geom", geom,
-               "-var", "preset", args.preset, "-var", "seed", str(args.seed),
-               "-var", "eps", repr(self.eps_run), "-var", "time", repr(args.time),
-               "-var", "period", repr(args.period), "-var", "nframes", str(args.nframes),
-               "-var", "out", self.folder]
-        for k, v in dict(args.var).items():    # the last --var of a name wins
-            cmd += ["-var", k, v]
-        if args.np > 1:
-            cmd = args.mpirun.split() + ["-np", str(args.np)] + cmd
-        self.cmd = cmd
+        variables = dict(geom=geom, preset=args.preset, seed=args.seed, eps=repr(self.eps_run),
+                         time=repr(args.time), period=repr(args.period), nframes=args.nframes,
+                         out=self.folder)
+        variables.update(dict(args.var))    # the last --var of a name wins
+        self.cmd = lmp.command(self.deck, variables, nprocs=args.np, lmp=args.lmp,
+                               log=self.log, screen="none", mpirun=args.mpirun)
 
     # --- state on disk -------------------------------------------------------------
     def done_file(self):
@@ -167,13 +126,11 @@ class Run:
         for stale in ("failed.json", "valve_thermo.txt"):
             if os.path.exists(os.path.join(self.folder, stale)):
                 os.remove(os.path.join(self.folder, stale))
-        shutil.copyfile(os.path.join(ROOT, "inputs", "valve.in"), self.deck)
+        shutil.copyfile(VALVE_DECK, self.deck)
         with open(os.path.join(self.folder, "command.txt"), "w") as fh:
             fh.write(" ".join(self.cmd) + "\n")
         self.t_start = time.time()
-        self.proc = subprocess.Popen(self.cmd, cwd=ROOT, env=env_for_mpi(),
-                                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                                     text=True)
+        self.proc = lmp.launch(self.cmd, cwd=ROOT)
 
     def poll(self):
         """None while running; else True (finished and analysed) or False (failed)."""
@@ -184,13 +141,9 @@ class Run:
         err = self.proc.stderr.read() if self.proc.stderr else ""
         summary = self.summary_line()
         if rc != 0 or summary is None:
-            tail = ""
-            if os.path.isfile(self.log):
-                with open(self.log, errors="replace") as fh:
-                    tail = "".join(fh.readlines()[-25:])
             with open(os.path.join(self.folder, "failed.json"), "w") as fh:
                 json.dump({"rc": rc, "command": self.cmd, "stderr": err[-4000:],
-                           "log_tail": tail}, fh, indent=1)
+                           "log_tail": lmp.log_tail(self.log)}, fh, indent=1)
             return False
         self.analyse(summary)
         with open(self.done_file(), "w") as fh:
@@ -203,24 +156,14 @@ class Run:
         if not os.path.isfile(self.log):
             return None
         with open(self.log, errors="replace") as fh:
-            lines = [ln for ln in fh if ln.startswith("VALVE ")]
-        if not lines:
-            return None
-        out = {}
-        for item in lines[-1].split()[1:]:
-            k, _, v = item.partition("=")
-            try:
-                out[k] = float(v)
-            except ValueError:
-                out[k] = v
-        return out
+            return lmp.summary(fh.read(), "VALVE")
 
     def analyse(self, summary):
         """Agglomerate series of the run's dump, with the scene's near-leaflet regions: what
         analysis.valve_plots writes for any valve run (valve_agglomerates.csv/.png,
         valve_sizes_all.csv)."""
         valve_plots.agglomerate_figures(self.folder, {"dt": float(summary["dt"]),
-                                                      "eps": self.eps_run}, self.meta)
+                                                      "eps": self.eps_run}, self.scene)
 
 
 def hms(seconds):
@@ -251,12 +194,15 @@ def progress_line(runs, pending, running, t0):
 
 
 def run_sweep(args):
-    geom = args.geom or os.path.join(ROOT, "build", "valve", f"{args.preset}-s{args.seed}")
-    ensure_geometry(args.preset, args.seed, geom, args.quiet)
-    meta = agglomerates.read_valve_json(os.path.join(geom, "valve.json"))
-    params = run_parameters(args, meta)
+    geom = args.geom or scenes.scene_folder(args.preset, args.seed)
+    # generated once before any run starts (parallel runs would race for it)
+    try:
+        scene = scenes.ensure(args.preset, args.seed, geom, quiet=args.quiet)
+    except (GeometryError, scenes.SceneError) as e:
+        raise SweepError(f"no scene for preset {args.preset} in {geom}: {e}") from None
+    params = run_parameters(args, scene)
     os.makedirs(args.out, exist_ok=True)
-    runs = [Run(e, args, geom, params, meta) for e in args.eps]
+    runs = [Run(e, args, geom, params, scene) for e in args.eps]
     pending = [r for r in runs if not r.finished()]
     skipped = len(runs) - len(pending)
     write_index(args, runs, geom)
@@ -337,10 +283,13 @@ def parse_args(argv):
     ap.add_argument("--jobs", type=int, default=max(1, os.cpu_count() or 1),
                     help="runs at once (default: the number of cores)")
     ap.add_argument("--np", type=int, default=1, help="MPI ranks per run")
-    ap.add_argument("--var", type=parse_var, action="append", default=[],
+    ap.add_argument("--var", type=var_option, action="append", default=[],
                     metavar="NAME=VALUE", help="another -var of inputs/valve.in (repeatable)")
-    ap.add_argument("--lmp", default=shutil.which("lmp") or "lmp")
-    ap.add_argument("--mpirun", default="mpirun --oversubscribe")
+    ap.add_argument("--lmp", default=lmp.default_lmp(),
+                    help="LAMMPS binary (default DMPVALVE_LMP, else lmp)")
+    ap.add_argument("--mpirun", default=os.environ.get("DMPVALVE_MPIRUN", "mpirun --oversubscribe"),
+                    help="MPI launcher with --np > 1 (default DMPVALVE_MPIRUN, else "
+                         "mpirun --oversubscribe)")
     ap.add_argument("--progress", type=float, default=30.0, help="seconds between progress lines")
     ap.add_argument("--dry-run", action="store_true", help="print the commands, run nothing")
     ap.add_argument("--no-report", action="store_true", help="skip analysis.sweep_report")

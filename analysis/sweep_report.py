@@ -39,12 +39,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy import stats  # noqa: E402
 
-ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
-if ROOT not in sys.path:
-    sys.path.insert(0, ROOT)
-
 from analysis import agglomerates, valve_plots  # noqa: E402
-from analysis.validate import read_dump_frames  # noqa: E402
+from analysis.dumps import read_frames  # noqa: E402
+from geometry.scene import load as load_scene  # noqa: E402
 
 PAPER = {"t_report": 12.5, "t_total": 15.0, "onset": 1e-8, "fit_max": 1e-6}
 
@@ -150,20 +147,21 @@ def write_rows(path, header, rows):
         w.writerows(rows)
 
 
-def fig3(run, frames, out):
+def fig3(run, frames, scene, out):
     """The paper's Figure 3 from the run's dump frames."""
     picks = valve_plots.phase_frames(run["series"], frames)
-    valve_plots.plot_velocity(frames, picks, os.path.join(out, "fig3_velocity.png"))
+    valve_plots.plot_velocity(frames, picks, os.path.join(out, "fig3_velocity.png"),
+                              scene.fluid_types)
     rows = []
     for label, (step, _, d) in picks:
-        fluid = d["type"] <= 2
+        fluid = np.isin(d["type"], scene.fluid_types)
         sp = np.hypot(d["vx"], d["vy"])
         rows += [(label, step, int(i), x, y, vx, vy, s) for i, x, y, vx, vy, s in
                  zip(d["id"][fluid], d["x"][fluid], d["y"][fluid], d["vx"][fluid],
                      d["vy"][fluid], sp[fluid])]
     write_rows(os.path.join(out, "fig3_velocity.csv"),
                ("phase", "timestep", "id", "x", "y", "vx", "vy", "speed"), rows)
-    return {label: float(np.max(np.hypot(d["vx"], d["vy"])[d["type"] <= 2]))
+    return {label: float(np.max(np.hypot(d["vx"], d["vy"])[np.isin(d["type"], scene.fluid_types)]))
             for label, (_, _, d) in picks}
 
 
@@ -216,24 +214,24 @@ def fig5(res, t_report, out):
                 zip(eps, mean, res["excess"], res["agg"], res["fit_sel"], fit)])
 
 
-def fig6(run, frames, meta, out):
+def fig6(run, frames, scene, out):
     """Last frame: sticky particles by agglomerate size, around each valve."""
     step, bounds, d = frames[-1]
     lo = np.array([b[0] for b in bounds])
     hi = np.array([b[1] for b in bounds])
-    sticky = d["type"] == 2
+    sticky = d["type"] == scene.types["sticky"]
     pos = np.column_stack([d["x"][sticky], d["y"][sticky]])
-    cutoff = agglomerates.default_cutoff(agglomerates.rstar_from_json(meta))
-    polys = agglomerates.polygons_from_json(meta)
-    _, labels = agglomerates.label_agglomerates(pos, lo[:2], hi[:2], (True, False), cutoff)
+    opts = agglomerates.scene_options(scene)
+    polys = opts["polygons"]
+    _, labels = agglomerates.label_agglomerates(pos, lo[:2], hi[:2], (True, False), opts["cutoff"])
     sizes = np.bincount(labels)[labels]
     near = agglomerates.inside_regions(pos, polys, lo[:2], hi[:2], (True, False))
-    xv = [meta["derived"]["xvalve1"], meta["derived"]["xvalve2"]]
-    half = 0.6 * meta["derived"]["D"] * 2
+    xv = [scene.derived["xvalve1"], scene.derived["xvalve2"]]
+    half = 0.6 * scene.derived["D"] * 2
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
     vmax = max(2, int(sizes.max()))
-    solid = d["type"] >= 3
-    fluid = d["type"] == 1
+    solid = np.isin(d["type"], scene.solid_types)
+    fluid = d["type"] == scene.types["fluid"]
     for ax, x0, name in zip(axes, xv, ("valve 1", "valve 2")):
         ax.scatter(d["x"][fluid] * 1e3, d["y"][fluid] * 1e3, s=2, c="0.85", linewidths=0)
         ax.scatter(d["x"][solid] * 1e3, d["y"][solid] * 1e3, s=3, c="k", linewidths=0)
@@ -365,12 +363,12 @@ def main(argv=None):
     t_report = a.t_report or index["time"] * PAPER["t_report"] / PAPER["t_total"]
     res = analyse_sweep(runs, t_report, a.tol)
     pick = runs[-1] if a.fig_eps is None else min(runs, key=lambda r: abs(math.log(r["eps"] / a.fig_eps)))
-    meta = agglomerates.read_valve_json(os.path.join(index["geom"], "valve.json"))
-    frames = read_dump_frames(os.path.join(pick["folder"], "valve.dump"))   # Figs. 3 and 6
-    vmax3 = fig3(pick, frames, a.out)
+    scene = load_scene(index["geom"])
+    frames = read_frames(os.path.join(pick["folder"], "valve.dump"))   # Figs. 3 and 6
+    vmax3 = fig3(pick, frames, scene, a.out)
     fig4(runs, a.out)
     fig5(res, t_report, a.out)
-    fig6(pick, frames, meta, a.out)
+    fig6(pick, frames, scene, a.out)
     lines = write_report(index, runs, res, t_report, a.tol, vmax3, a.out)
     if not a.quiet:
         print("\n".join(lines))

@@ -9,16 +9,9 @@ import os
 import numpy as np
 
 from analysis import flows
+from analysis.dumps import read_dump, read_frames
 
 TSTARS = (0.05, 0.1, 0.5)
-
-
-def read_dump(path):
-    """First frame of a LAMMPS text dump -> dict of numpy columns (keys from ITEM: ATOMS)."""
-    frames = read_dump_frames(path)
-    if not frames:
-        raise ValueError(f"{path}: no 'ITEM: ATOMS' section; is it a LAMMPS dump?")
-    return frames[0][2]
 
 
 def analytic(flow, y, t, L, nu, drive):
@@ -80,8 +73,6 @@ def hydrostatic_summary(dump, res, rho0, c0, g, H, dx):
     return f"HYDROSTATIC res={res} err_p={err:.5g} residual_speed={vmax:.3g}"
 
 
-
-
 def lattice_keys(lattice_dump, dx):
     """atom id -> integer lattice cell (i, j) from the positions a deck wrote before moving atoms."""
     d = read_dump(lattice_dump)
@@ -130,26 +121,6 @@ def cantilever_summary(trace, defl, defl_ref, omega_ref):
             f"omega_ref={omega_ref:.5g} err_omega={abs(omega - omega_ref) / omega_ref:.4g}")
 
 
-def read_dump_frames(path):
-    """All frames of a LAMMPS text dump: list of (timestep, box bounds, columns dict)."""
-    frames = []
-    with open(path) as fh:
-        lines = fh.readlines()
-    k = 0
-    while k < len(lines):
-        if lines[k].startswith("ITEM: TIMESTEP"):
-            step = int(lines[k + 1])
-            natoms = int(lines[k + 3])
-            bounds = np.array([[float(v) for v in lines[k + 5 + d].split()[:2]] for d in range(3)])
-            names = lines[k + 8].split()[2:]
-            data = np.loadtxt(lines[k + 9:k + 9 + natoms], ndmin=2)
-            frames.append((step, bounds, {n: data[:, i] for i, n in enumerate(names)}))
-            k += 9 + natoms
-        else:
-            k += 1
-    return frames
-
-
 def fluid_inside_body(frame, body_type=2, fluid_type=1):
     """Fluid particles inside the polygon of a square lattice body's outer particles.
 
@@ -173,7 +144,7 @@ def fluid_inside_body(frame, body_type=2, fluid_type=1):
 
 
 def crossings_summary(dump, nb):
-    frames = read_dump_frames(dump)
+    frames = read_frames(dump)
     counts = [fluid_inside_body(f) for f in frames]
     return f"crossed_max={max(counts)} frames={len(frames)} body_side={nb}"
 

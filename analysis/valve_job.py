@@ -20,15 +20,15 @@ Exit codes: 0 complete, 3 stopped for the wall time (resubmit), 1 a piece failed
 import argparse
 import json
 import os
-import re
-import shlex
 import shutil
 import subprocess
 import sys
 import time
 
-ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
-DECK = os.path.join(ROOT, "inputs", "valve.in")
+from analysis.paths import ROOT, VALVE_DECK
+from analysis import lmp
+from analysis.cli import positive, var_option
+
 RESUBMIT = 3
 STATE_VERSION = 1
 # the outputs a piece appends to, and how to cut them back to a step
@@ -41,28 +41,11 @@ class JobError(RuntimeError):
 
 
 def parse_var(text):
-    key, sep, value = text.partition("=")
-    if not sep or not key or not value:
-        raise argparse.ArgumentTypeError(f"--var takes NAME=VALUE, got '{text}'")
+    key, value = var_option(text)
     if key in ("out", "time", "total", "restart", "continue", "dmp_root"):
         raise argparse.ArgumentTypeError(
             f"--var {key}=...: valve_job sets '{key}' itself; use --out/--time instead")
     return key, value
-
-
-def positive(text):
-    v = float(text)
-    if not v > 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
-    return v
-
-
-def env_for_mpi():
-    env = dict(os.environ)
-    env.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
-    env.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
-    env.setdefault("OMP_NUM_THREADS", "1")
-    return env
 
 
 def write_json_atomic(path, data):
@@ -87,7 +70,7 @@ def truncate_dump(path, step):
     killed piece, the last one perhaps torn); returns the number of frames removed."""
     if not os.path.isfile(path):
         return 0
-    cut, removed = None, 0
+    cut, removed, frame_start = None, 0, 0
     with open(path, "rb") as fh:
         pos = 0
         expect_step = False
@@ -131,14 +114,6 @@ def truncate_series(path, t_done):
             fh.writelines(keep)
         os.replace(path + ".tmp", path)
     return len(lines) - len(keep)
-
-
-def summary_of(log_text):
-    """The deck's 'VALVE key=value ...' line as a dict of strings."""
-    lines = [ln for ln in log_text.splitlines() if ln.startswith("VALVE ")]
-    if not lines:
-        return None
-    return dict(re.findall(r"(\w+)=(\S+)", lines[-1]))
 
 
 class Job:
@@ -195,16 +170,13 @@ class Job:
                      f"{cut} dump frames and {rows} series rows written after step "
                      f"{state['step']}")
 
-    def command(self, t_end, first):
-        a = self.args
-        cmd = [a.lmp, "-in", DECK, "-var", "dmp_root", ROOT, "-var", "out", self.out,
-               "-var", "time", repr(t_end), "-var", "total", repr(a.time),
-               "-var", "restart", "yes", "-var", "continue", "no" if first else "yes"]
-        for k, v in a.var:
-            cmd += ["-var", k, v]
-        if a.np > 1 or a.mpirun_always:
-            cmd = shlex.split(a.mpirun) + ["-np", str(a.np)] + cmd
-        return cmd
+    def variables(self, t_end, first):
+        """The deck's -var options of a piece; of --var given twice, the first (as lmp)."""
+        v = {"out": self.out, "time": repr(t_end), "total": repr(self.args.time),
+             "restart": "yes", "continue": "no" if first else "yes"}
+        for k, val in self.args.var:
+            v.setdefault(k, val)
+        return v
 
     def run_piece(self, state):
         a = self.args
@@ -213,19 +185,19 @@ class Job:
         if a.time - t_end < 1e-9 * a.time:
             t_end = a.time
         log = os.path.join(self.jobdir, f"log.piece{k:04d}.lammps")
-        cmd = self.command(t_end, first=state["pieces"] == 0) + ["-log", log]
         self.say(f"piece {k}: t = {state['time_done']:g} -> {t_end:g} s of {a.time:g}")
         t0 = time.time()
-        res = subprocess.run(cmd, cwd=self.out, env=env_for_mpi(), stdout=subprocess.PIPE,
-                             stderr=subprocess.STDOUT, text=True)
+        res = lmp.run(VALVE_DECK, self.variables(t_end, first=state["pieces"] == 0),
+                      nprocs=a.np, lmp=a.lmp, log=log, mpirun=a.mpirun,
+                      always_mpirun=a.mpirun_always, cwd=self.out, check=False)
         wall = time.time() - t0
-        text = res.stdout
+        text = res.stdout + res.stderr
         if os.path.isfile(log):
             with open(log) as fh:
                 text += fh.read()
-        summ = summary_of(text)
+        summ = lmp.summary(text, "VALVE")
         if res.returncode != 0 or summ is None:
-            errors = [ln for ln in text.splitlines() if "ERROR" in ln][:3]
+            errors = lmp.error_lines(text)
             raise JobError(f"piece {k} failed (exit {res.returncode}); {' / '.join(errors)}; "
                            f"see {log}. Fix it and start valve_job again: it goes on from "
                            f"t = {state['time_done']:g} s")
@@ -292,7 +264,7 @@ def parse_args(argv):
                          "(default DMPVALVE_MPIRUN, else mpirun)")
     ap.add_argument("--mpirun-always", action="store_true",
                     help="use the launcher on one rank too")
-    ap.add_argument("--lmp", default=os.environ.get("DMPVALVE_LMP", "lmp"),
+    ap.add_argument("--lmp", default=lmp.default_lmp(),
                     help="LAMMPS binary (default DMPVALVE_LMP, else lmp)")
     ap.add_argument("--walltime", type=positive,
                     help="seconds this job may run; stop with exit 3 before a piece that "

@@ -22,10 +22,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from analysis.validate import read_dump_frames  # noqa: E402
+from analysis.dumps import read_frames  # noqa: E402
+from analysis.lmp import number_or_text  # noqa: E402
+from geometry.scene import SceneError  # noqa: E402
+from geometry.scene import load as load_scene  # noqa: E402
 
 COLUMNS = ("time", "Q", "vmax", "gap1", "gap2", "n_outside", "F1", "F2")
-KIND = {1: "fluid", 2: "sticky", 3: "fixed wall", 4: "flexible wall", 5: "leaflet", 6: "anchor"}
 
 
 def read_series(out):
@@ -51,14 +53,15 @@ def flow_figures(s, period):
     return out
 
 
-def escaped_fluid(frame, dx, lx):
-    """Fluid particles (types 1, 2) beyond the walls in one dump frame: |y| more than dx/2
-    beyond the outermost solid particle on their side, in their 2 dx wide column of x and
-    the two next to it (periodic in x). Unlike the deck's n_outside (a fixed |y| bound, which
-    a flexible section bulging outward under a strong force legitimately exceeds), this
-    follows the walls wherever they move, so it counts only fluid that got through one."""
+def escaped_fluid(frame, dx, lx, fluid_types, solid_types):
+    """Fluid particles (of fluid_types) beyond the walls in one dump frame: |y| more than
+    dx/2 beyond the outermost solid particle (of solid_types) on their side, in their 2 dx
+    wide column of x and the two next to it (periodic in x). Unlike the deck's n_outside (a
+    fixed |y| bound, which a flexible section bulging outward under a strong force
+    legitimately exceeds), this follows the walls wherever they move, so it counts only
+    fluid that got through one."""
     _, _, d = frame
-    solid = d["type"] >= 3
+    solid = np.isin(d["type"], solid_types)
     nb = max(1, int(round(lx / (2 * dx))))
     col = np.floor(np.mod(d["x"], lx) / lx * nb).astype(int) % nb
     up = d["y"] >= 0
@@ -67,7 +70,7 @@ def escaped_fluid(frame, dx, lx):
         m = solid & sel
         np.maximum.at(env[side], col[m], np.abs(d["y"][m]))
     env = np.maximum(np.maximum(env, np.roll(env, 1, axis=1)), np.roll(env, -1, axis=1))
-    fluid = d["type"] <= 2
+    fluid = np.isin(d["type"], fluid_types)
     side = np.where(up, 0, 1)
     beyond = np.abs(d["y"]) > env[side, col] + 0.5 * dx
     return int(np.count_nonzero(fluid & beyond))
@@ -92,11 +95,18 @@ def plot_series(s, png):
     plt.close(fig)
 
 
-def plot_velocity(frames, picks, png):
+def is_fluid(d, fluid_types):
+    """Which atoms of a frame's columns are fluid (all of them when fluid_types is None)."""
+    return np.ones(len(d["type"]), bool) if fluid_types is None else np.isin(d["type"], fluid_types)
+
+
+def plot_velocity(frames, picks, png, fluid_types):
+    """Fluid speed (atoms of fluid_types) in each picked frame, the solids in black."""
     fig, axes = plt.subplots(len(picks), 1, figsize=(15, 2.4 * len(picks)), squeeze=False)
-    vmax = max(np.max(np.hypot(f[2]["vx"], f[2]["vy"])[f[2]["type"] <= 2]) for _, f in picks)
+    vmax = max(np.max(np.hypot(f[2]["vx"], f[2]["vy"])[is_fluid(f[2], fluid_types)])
+               for _, f in picks)
     for ax, (label, (step, bounds, d)) in zip(axes[:, 0], picks):
-        fluid = d["type"] <= 2
+        fluid = is_fluid(d, fluid_types)
         speed = np.hypot(d["vx"], d["vy"])
         sc = ax.scatter(d["x"][fluid] * 1e3, d["y"][fluid] * 1e3, c=speed[fluid], s=7,
                         cmap="turbo", vmin=0, vmax=vmax, linewidths=0)
@@ -140,31 +150,28 @@ def read_run_record(out):
             for line in fh:
                 k, _, v = line.strip().partition(" ")
                 if k:
-                    try:
-                        rec[k] = float(v)
-                    except ValueError:
-                        rec[k] = v
+                    rec[k] = number_or_text(v)
     return rec
 
 
-def scene_meta(rec):
-    """The scene's valve.json (the record's geom folder, as the deck saw it from its working
-    directory) as a dict; None when the run has no record or the folder is gone."""
-    from analysis import agglomerates
+def run_scene(rec):
+    """The run's scene (the record's geom folder, as the deck saw it from its working
+    directory); None when the run has no record or the folder is gone."""
     geom = str(rec.get("geom", ""))
-    js = os.path.join(geom, "valve.json")
-    return agglomerates.read_valve_json(js) if geom and os.path.isfile(js) else None
+    try:
+        return load_scene(geom) if geom else None
+    except SceneError:
+        return None
 
 
-def agglomerate_figures(out, rec, meta, quiet=True):
+def agglomerate_figures(out, rec, scene, quiet=True):
     """Agglomerate series of the run's dump with the scene's near-leaflet regions
     (valve_agglomerates.csv, valve_sizes_all.csv, valve_agglomerates.png); returns the last
     frame's row."""
     from analysis import agglomerates
     rows, dists, _, _ = agglomerates.analyse(
-        os.path.join(out, "valve.dump"),
-        agglomerates.default_cutoff(agglomerates.rstar_from_json(meta)),
-        polygons=agglomerates.polygons_from_json(meta), dt=rec.get("dt"), quiet=quiet)
+        os.path.join(out, "valve.dump"), **agglomerates.scene_options(scene), dt=rec.get("dt"),
+        quiet=quiet)
     agglomerates.write_series(rows, os.path.join(out, "valve_agglomerates.csv"))
     agglomerates.write_all_distributions(rows, dists, os.path.join(out, "valve_sizes_all.csv"))
     agglomerates.plot_mean_size(rows, os.path.join(out, "valve_agglomerates.png"),
@@ -183,14 +190,16 @@ def main(argv=None):
     s = read_series(a.out)
     figs = flow_figures(s, period)
     plot_series(s, os.path.join(a.out, "valve_series.png"))
-    frames = read_dump_frames(os.path.join(a.out, "valve.dump"))
+    frames = read_frames(os.path.join(a.out, "valve.dump"))
     picks = phase_frames(s, frames)
-    plot_velocity(frames, picks, os.path.join(a.out, "valve_velocity.png"))
-    meta = scene_meta(rec)
-    if meta is not None:
-        lay = meta["derived"]
-        figs["n_escaped_max"] = max(escaped_fluid(f, lay["dx"], lay["Lx"]) for f in frames)
-        last = agglomerate_figures(a.out, rec, meta)
+    scene = run_scene(rec)
+    # without the scene (a run older than the record) the figure cannot tell fluid from solid
+    fluid_types = scene.fluid_types if scene else None
+    plot_velocity(frames, picks, os.path.join(a.out, "valve_velocity.png"), fluid_types)
+    if scene is not None:
+        figs["n_escaped_max"] = max(escaped_fluid(f, scene.dx, scene.Lx, scene.fluid_types,
+                                                  scene.solid_types) for f in frames)
+        last = agglomerate_figures(a.out, rec, scene)
         figs.update(agglomerates_final_mean=last["mean_size"],
                     agglomerates_final_largest=last["largest"],
                     agglomerates_final_mean_near=last["mean_near"],

@@ -1,8 +1,7 @@
-#!/usr/bin/env python3
 """Throughput of pair_style dmp/lj42 against LAMMPS's mie/cut 4 2, and the cost of
 combining dmp/sph with dmp/lj42 through pair_style hybrid/overlay.
 
-  /usr/bin/python3 bench/lj42_throughput.py [--n 200] [--steps 400] [--repeats 3]
+  /usr/bin/python3 -m bench.lj42_throughput [--n 200] [--steps 400] [--repeats 3]
 
 Part 1: a 2D box of n x n particles (perturbed lattice, spacing sqrt(2) r*, the 4-2
 minimum), fix nve, the same trajectory with each style; compared on LAMMPS's Pair time.
@@ -13,27 +12,23 @@ style could save. The last line is key=value pairs.
 """
 import argparse
 import os
-import re
-import subprocess
 import sys
 import tempfile
 
-ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+from analysis.paths import ROOT
+from analysis import lmp
 
 
 def lmp_pair_time(deck_text, workdir):
+    """(loop time, Pair time, steps, atoms) of a deck's run on one rank."""
     path = os.path.join(workdir, "in.bench")
     with open(path, "w") as fh:
         fh.write(deck_text)
-    env = dict(os.environ, OMP_NUM_THREADS="1")
-    out = subprocess.run(["lmp", "-in", path, "-log", "none", "-var", "dmp_root", ROOT],
-                         capture_output=True, text=True, env=env, cwd=workdir)
+    out = lmp.run(path, cwd=workdir, check=False)
     if out.returncode != 0:
         sys.exit(f"lmp failed:\n{out.stdout[-2000:]}")
-    loop = re.search(r"Loop time of (\S+) on (\d+) procs for (\d+) steps with (\d+) atoms",
-                     out.stdout)
-    pair = re.search(r"^Pair\s+\|\s+(\S+)", out.stdout, re.M)
-    return float(loop.group(1)), float(pair.group(1)), int(loop.group(3)), int(loop.group(4))
+    run = lmp.parse_log(out.stdout)[-1]
+    return run["loop"], run["t_pair"], run["steps"], run["atoms"]
 
 
 def lj_deck(style, n, steps):

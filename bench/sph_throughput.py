@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """Speed-against-error benchmark of pair_style dmp/sph against LAMMPS's SPH package.
 
 Part 1, throughput: bench/poiseuille_throughput.in (2D Poiseuille channel at
@@ -15,8 +14,8 @@ against the series solution at nu t / L^2 = 0.05, 0.1, 0.5
 (analysis.validate.channel_errors). dmp/sph noslip plain and the peer
 implement the same model: their errors (and velocities) must agree.
 
-    /usr/bin/python3 bench/sph_throughput.py --out /tmp/sph_bench --np 1 2  # full, ~12 min
-    /usr/bin/python3 bench/sph_throughput.py --out /tmp/sph_quick --quick   # smoke test, ~15 s
+    /usr/bin/python3 -m bench.sph_throughput --out /tmp/sph_bench --np 1 2  # full, ~12 min
+    /usr/bin/python3 -m bench.sph_throughput --out /tmp/sph_quick --quick   # smoke test, ~15 s
 
 Writes into --out: throughput_runs.csv (every run), throughput.csv (per size,
 code and rank count), errors.csv, summary.txt, sph_throughput.png, logs/.
@@ -30,11 +29,10 @@ import re
 import shutil
 import statistics
 import subprocess
-import sys
 import time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, ROOT)
+from analysis.paths import BUILD, ROOT
+from analysis import lmp
 
 THROUGHPUT_DECK = "bench/poiseuille_throughput.in"
 VALIDATION_DECK = "inputs/validation/poiseuille.in"
@@ -94,73 +92,14 @@ def peer_loads_plugins(peer, plugin):
 
 # --------------------------------------------------------------------------- running LAMMPS
 
-LOOP_RE = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
-
-
-def parse_log(path):
-    """Every run's loop time and timing breakdown in a LAMMPS log -> list of dicts."""
-    runs = []
-    cur = None
-    header, thermo = None, {}
-    with open(path, errors="replace") as fh:
-        for line in fh:
-            m = LOOP_RE.search(line)
-            if m:
-                cur = dict(loop=float(m.group(1)), procs=int(m.group(2)), steps=int(m.group(3)),
-                           atoms=int(m.group(4)))
-                # the run's last thermo line, e.g. v_vyrel of the throughput deck
-                cur.update({k: v for k, v in thermo.items() if k not in ("Step", "Time", "Atoms")})
-                runs.append(cur)
-                header, thermo = None, {}
-                continue
-            words = line.split()
-            if words and words[0] == "Step":
-                header = words
-                continue
-            if header and len(words) == len(header):
-                try:
-                    thermo = dict(zip(header, map(float, words)))
-                except ValueError:
-                    pass
-            if cur is None:
-                continue
-            parts = [p.strip() for p in line.split("|")]
-            if len(parts) == 6 and parts[0] in SECTIONS:
-                try:
-                    cur[f"t_{parts[0].lower()}"] = float(parts[2])
-                    cur[f"pct_{parts[0].lower()}"] = float(parts[5])
-                except ValueError:
-                    pass
-            elif line.startswith("Neighbor list builds"):
-                cur["neigh_builds"] = int(line.split("=")[1])
-            elif line.startswith("Ave neighs/atom"):
-                cur["neighs_per_atom"] = float(line.split("=")[1])
-            elif "CPU use with" in line:
-                m2 = re.search(r"([0-9.]+)% CPU use", line)
-                if m2:
-                    cur["cpu_pct"] = float(m2.group(1))
-    return runs
-
-
 def run_lammps(binary, deck, variables, logfile, np=1, timeout=1800):
-    cmd = [binary, "-in", deck]
-    for k, v in variables.items():
-        cmd += ["-var", k, str(v)]
-    cmd += ["-log", logfile, "-screen", "none"]
-    if np > 1:
-        cmd = ["mpirun", "--allow-run-as-root", "-np", str(np)] + cmd
-    env = dict(os.environ, OMP_NUM_THREADS="1")
     t0 = time.time()
-    p = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=timeout)
+    p = lmp.run(deck, variables, nprocs=np, lmp=binary, log=logfile, screen="none",
+                timeout=timeout, check=False)
     wall = time.time() - t0
     if p.returncode != 0:
-        tail = ""
-        if os.path.exists(logfile):
-            with open(logfile, errors="replace") as fh:
-                tail = "".join(fh.readlines()[-15:])
-        raise RuntimeError(f"{' '.join(cmd)} failed (rc {p.returncode})\n{p.stdout[-2000:]}"
-                           f"{p.stderr[-2000:]}\nlog tail:\n{tail}")
-    return wall, parse_log(logfile)
+        raise RuntimeError(lmp.failure(p.args, p.returncode, p.stdout, p.stderr, log=logfile))
+    return wall, lmp.read_log(logfile)
 
 
 # --------------------------------------------------------------------------- part 1
@@ -258,7 +197,8 @@ def summarise_throughput(rows, stat):
 # --------------------------------------------------------------------------- part 2
 
 def errors(args, variants, outdir):
-    from analysis.validate import TSTARS, channel_errors, dump_path, read_dump
+    from analysis.validate import TSTARS, channel_errors, dump_path
+    from analysis.dumps import read_dump
 
     rows = []
     names = [n for n in ERROR_CODES if n in variants]
@@ -321,12 +261,10 @@ def perf_profile(args, variants, outdir, size, steps):
     for name in ("dmp_plain", "peer"):
         binary, dvars, _ = variants[name]
         data = os.path.join(outdir, f"perf_{name}.data")
-        cmd = ["perf", "record", "--all-user", "-F", "999", "-o", data, "--", binary, "-in", THROUGHPUT_DECK]
-        for k, v in dict(dvars, res=size["res"], nx=size["nx"], steps=steps, umax=args.umax).items():
-            cmd += ["-var", k, str(v)]
-        cmd += ["-log", "none", "-screen", "none"]
-        p = subprocess.run(cmd, cwd=ROOT, env=dict(os.environ, OMP_NUM_THREADS="1"),
-                           capture_output=True, text=True)
+        p = lmp.run(THROUGHPUT_DECK, dict(dvars, res=size["res"], nx=size["nx"], steps=steps,
+                                          umax=args.umax),
+                    lmp=binary, screen="none", check=False,
+                    prefix=["perf", "record", "--all-user", "-F", "999", "-o", data, "--"])
         if p.returncode != 0:
             return None, f"perf record failed: {p.stderr.strip()[-300:]}"
         rep = subprocess.run(["perf", "report", "-i", data, "--stdio", "--no-children",
@@ -436,7 +374,7 @@ def main(argv=None):
                     help="smoke test: sizes 40x40 100x100, few steps, 1 repeat, error at res 10 20")
     ap.add_argument("--lmp", default=shutil.which("lmp") or "/usr/bin/lmp", help="Debian's lmp (dmp/sph runs)")
     ap.add_argument("--peer", default=DEFAULT_PEER, help="peer lmp with the SPH package (bench/build_peer.sh)")
-    ap.add_argument("--plugin", default=os.path.join(ROOT, "build", "dmpvalveplugin.so"),
+    ap.add_argument("--plugin", default=os.path.join(BUILD, "dmpvalveplugin.so"),
                     help="dmpvalve plugin library the dmp runs load (default build/dmpvalveplugin.so)")
     ap.add_argument("--sizes", nargs="+", type=parse_size, default=None,
                     help="throughput sizes RESxNX (particles across x columns); default 100x100 300x300")

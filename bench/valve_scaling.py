@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """Profile and MPI scaling of the valve deck at the paper's resolution (inputs/valve.in).
 
 Part 1, profile (paper preset, 168,880 particles, one rank): the LAMMPS timing breakdown
@@ -19,8 +18,8 @@ particle-step against one rank.
 Part 4, a projection of the paper's 15 s run on a cluster node from the measured
 throughput and efficiencies.
 
-    /usr/bin/python3 bench/valve_scaling.py --out results/bench-scaling      # ~8 min on 2 cores
-    /usr/bin/python3 bench/valve_scaling.py --out /tmp/vsc --quick           # tiny preset, ~1 min
+    /usr/bin/python3 -m bench.valve_scaling --out results/bench-scaling      # ~8 min on 2 cores
+    /usr/bin/python3 -m bench.valve_scaling --out /tmp/vsc --quick           # tiny preset, ~1 min
 
 Writes into --out: runs.csv (every run: ms/step, particle-steps/s, the timing breakdown and
 its spread over ranks), profile.txt (perf), scaling.md (the tables), scaling.png, logs/; the
@@ -33,16 +32,12 @@ import os
 import re
 import shutil
 import subprocess
-import sys
 import time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, ROOT)
-sys.path.insert(0, os.path.join(ROOT, "bench"))
-
-from analysis.sweep import ensure_geometry, env_for_mpi  # noqa: E402
-from sph_throughput import parse_log                     # noqa: E402
-from valve_speed_error import DEFAULTS, deck_dt, read_params   # noqa: E402
+from bench.valve_speed_error import DEFAULTS
+from analysis.paths import VALVE_DECK
+from analysis import lmp
+from geometry import scene as scenes
 
 SECTIONS = ("Pair", "Bond", "Neigh", "Comm", "Output", "Modify", "Other")
 CORES = os.cpu_count() or 1
@@ -53,47 +48,25 @@ def log(msg=""):
     print(msg, flush=True)
 
 
-def spread(path):
-    """min/avg/max over ranks of each section of the last run's MPI task timing breakdown."""
-    out = {}
-    with open(path, errors="replace") as fh:
-        for line in fh:
-            parts = [p.strip() for p in line.split("|")]
-            if len(parts) == 6 and parts[0] in SECTIONS:
-                try:
-                    out[parts[0].lower()] = tuple(float(p) for p in parts[1:4])
-                except ValueError:
-                    pass
-    return out
-
-
 def run_valve(args, name, geom, nprocs, steps, extra=None, perf=None):
     """inputs/valve.in for a given number of steps -> a row of runs.csv."""
-    p = read_params(geom)
     respa = int((extra or {}).get("respa", DEFAULTS["respa"]))
-    dt = deck_dt(p, respa)
+    dt = scenes.load(geom).step(respa=respa, cfl=DEFAULTS["cfl"])["dt"]
     folder = os.path.join(args.out, "logs", name)
     os.makedirs(folder, exist_ok=True)
     logf = os.path.join(folder, "log.lammps")
     # one thermo row and one frame at the end: a short run would otherwise spend a long run's
     # 200 rows of output on a few hundred steps
-    v = dict(dmp_root=ROOT, geom=geom, preset="custom", time=repr(steps * dt * (1 - 1e-9)),
+    v = dict(geom=geom, preset="custom", time=repr(steps * dt * (1 - 1e-9)),
              out=folder, nframes=1, nrows=1, dt=repr(dt), **(extra or {}))
-    cmd = [args.lmp, "-in", os.path.join(ROOT, "inputs", "valve.in"), "-log", logf,
-           "-screen", "none"]
-    for k, val in v.items():
-        cmd += ["-var", k, str(val)]
-    if perf:
-        cmd = ["perf", "record", "--all-user", "-F", "499", "-o", perf, "--"] + cmd
-    if nprocs > 1:
-        cmd = ["mpirun", "--oversubscribe", "-np", str(nprocs)] + cmd
+    prefix = ["perf", "record", "--all-user", "-F", "499", "-o", perf, "--"] if perf else None
     t0 = time.time()
-    res = subprocess.run(cmd, cwd=ROOT, env=env_for_mpi(), capture_output=True, text=True)
+    res = lmp.run(VALVE_DECK, v, nprocs=nprocs, lmp=args.lmp, log=logf, screen="none",
+                  mpirun="mpirun --oversubscribe", prefix=prefix, check=False)
     if res.returncode != 0:
         tail = open(logf).read()[-1500:] if os.path.isfile(logf) else res.stderr[-1500:]
         raise RuntimeError(f"{name} failed (rc {res.returncode}):\n{tail}")
-    run = parse_log(logf)[-1]
-    sp = spread(logf)
+    run = lmp.read_log(logf)[-1]
     # the time steps without the one frame written at the end (LAMMPS's Output section)
     loop = run["loop"] - run.get("t_output", 0.0)
     row = dict(name=name, nprocs=nprocs, cores=min(nprocs, CORES), atoms=run["atoms"],
@@ -102,14 +75,10 @@ def run_valve(args, name, geom, nprocs, steps, extra=None, perf=None):
                mps=run["atoms"] * run["steps"] / loop / 1e6,
                s_per_sim_s=loop / (run["steps"] * dt), wall=time.time() - t0,
                neigh_builds=run.get("neigh_builds"))
-    for sec in SECTIONS:
-        # parse_log knows the sections of a bond-free deck; Bond comes from the breakdown here
-        row[f"pct_{sec.lower()}"] = run.get(f"pct_{sec.lower()}")
-        if row[f"pct_{sec.lower()}"] is None and sec.lower() in sp:
-            row[f"pct_{sec.lower()}"] = round(100.0 * sp[sec.lower()][1] / run["loop"], 2)
-        if sec.lower() in sp:
-            lo, avg, hi = sp[sec.lower()]
-            row[f"{sec.lower()}_max_over_avg"] = hi / avg if avg > 0 else None
+    for sec in (s.lower() for s in SECTIONS):
+        row[f"pct_{sec}"] = run.get(f"pct_{sec}")
+        if f"max_{sec}" in run:     # LAMMPS gives no spread for Other
+            row[f"{sec}_max_over_avg"] = run[f"max_{sec}"] / run[f"t_{sec}"] if run[f"t_{sec}"] > 0 else None
     log(f"[scaling] {name}: {nprocs} rank(s), {row['atoms']} atoms, {row['ms_per_step']:.2f} ms/step, "
         f"{row['mps']:.2f} M particle-steps/s, pair {row['pct_pair']}%, comm {row['pct_comm']}%")
     return row
@@ -197,7 +166,8 @@ def plot(path, strong, weak):
 def parse_args(argv):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", required=True)
-    ap.add_argument("--lmp", default="lmp")
+    ap.add_argument("--lmp", default=lmp.default_lmp(),
+                    help="LAMMPS binary (default DMPVALVE_LMP, else lmp)")
     ap.add_argument("--steps", type=int, default=400, help="steps per paper-preset run [400]")
     ap.add_argument("--node-cores", type=int, default=64,
                     help="cores of the cluster node of the projection [64]")
@@ -212,8 +182,7 @@ def main(argv=None):
     os.makedirs(args.out, exist_ok=True)
     preset = "tiny" if args.quick else "paper"
     steps = 200 if args.quick else args.steps
-    geom = os.path.join(ROOT, "build", "valve", f"{preset}-s1")
-    ensure_geometry(preset, 1, geom)
+    geom = scenes.ensure(preset, 1).folder
     rows = []
 
     # --- part 1: profile
@@ -257,10 +226,8 @@ def main(argv=None):
     weak = []
     for n in (1, 2, 4):
         dx = 4e-4 / math.sqrt(n)
-        g = os.path.join(ROOT, "build", "valve", f"weak-dx{dx:.3e}")
-        if not os.path.isfile(os.path.join(g, "valve.data")):
-            subprocess.run([sys.executable, "-m", "geometry.valve", "--dx", repr(dx), "--out", g,
-                            "--quiet", "--no-png"], cwd=ROOT, check=True)
+        g = os.path.join(scenes.SCENES, f"weak-dx{dx:.3e}")
+        scenes.ensure("small", 1, g, dx=dx, png=False, regenerate=True)
         r = run_valve(args, f"weak-np{n}", g, n, 300 if not args.quick else 100)
         r["per_rank_atoms"] = r["atoms"] / n
         # time per particle-step per core in use, against one rank

@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """Speed against error on the valve scene (inputs/valve.in).
 
 Every setting runs the same short scene: the first half of a compressed contraction
@@ -33,8 +32,8 @@ c0, skin as shipped: 4 spring sub-steps per step) is marked "default", the paper
 A second sticky-particle draw (seed 2) of one setting per preset shows the realisation
 noise: errors below it do not rank settings.
 
-    /usr/bin/python3 bench/valve_speed_error.py --out results/bench-valve        # ~15 min, 2 cores
-    /usr/bin/python3 bench/valve_speed_error.py --out /tmp/vse --quick           # ~1 min
+    /usr/bin/python3 -m bench.valve_speed_error --out results/bench-valve        # ~15 min, 2 cores
+    /usr/bin/python3 -m bench.valve_speed_error --out /tmp/vse --quick           # ~1 min
 
 Writes into --out: runs/<setting>/ (each run's folder: log, thermo series, dump),
 speed_error.csv, speed_error.md (the table), speed_error.png; the last stdout line is
@@ -42,30 +41,23 @@ key=value pairs (cost and error of each setting, the speed-up at equal error).
 """
 import argparse
 import csv
-import math
 import os
 import re
 import shutil
-import subprocess
 import sys
 import time
 
 import numpy as np
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, ROOT)
-sys.path.insert(0, os.path.join(ROOT, "bench"))
-
-from analysis import agglomerates                      # noqa: E402
-from analysis.sweep import ensure_geometry, env_for_mpi  # noqa: E402
-from analysis.valve_plots import read_run_record, read_series  # noqa: E402
-from sph_throughput import parse_log                   # noqa: E402
+from analysis import agglomerates
+from analysis.valve_plots import read_run_record, read_series
+from analysis.paths import VALVE_DECK
+from analysis import lmp
+from geometry import scene as scenes
 
 PERIOD = 0.6
 RUN_TIME = 0.3
-EPS_PAPER = 1e-5
-DX_REF = 1e-4
-F_TABLE1 = 0.008  # N per 1e-4 m of wall
+EPS_PAPER = 1e-5    # J per m at the paper's dx; each preset runs it x its eps_scale
 
 
 def setting(name, preset, dt_sp=1.0, respa=1, c0=None, skin=None, cfl=None, seed=1, role="",
@@ -74,8 +66,9 @@ def setting(name, preset, dt_sp=1.0, respa=1, c0=None, skin=None, cfl=None, seed
                 seed=seed, role=role, sticky=sticky)
 
 
-# the shipped defaults: keep in step with inputs/valve.in (a test checks it)
-DEFAULTS = dict(respa=4, cfl=0.1, skin=0.2)
+# the shipped defaults, as inputs/valve.in declares them
+_DECK = lmp.deck_defaults(VALVE_DECK)
+DEFAULTS = dict(respa=int(_DECK["respa"]), cfl=float(_DECK["cfl"]), skin=float(_DECK["skin"]))
 
 SETTINGS = [
     setting("ref", "small", dt_sp=0.5, role="reference"),
@@ -107,34 +100,12 @@ def log(msg=""):
     print(msg, flush=True)
 
 
-def read_params(geom):
-    """valve.params.in's "variable NAME index|equal VALUE" lines -> {NAME: float}."""
-    out = {}
-    with open(os.path.join(geom, "valve.params.in")) as fh:
-        for line in fh:
-            m = re.match(r"variable\s+(\w+)\s+(?:index|equal)\s+(\S+)", line)
-            if m:
-                try:
-                    out[m.group(1)] = float(m.group(2))
-                except ValueError:
-                    pass
-    return out
-
-
-def spring_step(p):
-    return 1.0 / math.sqrt(12.0 * p["Kb_leaf"] / p["mass"])
-
-
-def deck_dt(p, n_sp, cfl=None, c0=None):
-    """The step inputs/valve.in picks: n_sp springs' steps dt_sp, bounded by the acoustic
-    limit cfl h/c0 (the deck's default cfl and the scene's c0 where none is given)."""
-    return min(n_sp * spring_step(p), (cfl or DEFAULTS["cfl"]) * p["h"] / (c0 or p["c0"]))
-
-
-def knobs(s, p):
-    """What a setting runs with: its own c0, cfl and skin or the deck's, and the resulting dt."""
-    c0, cfl = s["c0"] or p["c0"], s["cfl"] or DEFAULTS["cfl"]
-    return dict(dt=deck_dt(p, s["dt_sp"], cfl, c0), c0=c0, cfl=cfl,
+def knobs(s, scene):
+    """What a setting runs with: its own c0, cfl and skin or the deck's, and the step the
+    deck's rule gives for dt_sp springs' steps (geometry.rules; dt_sp too)."""
+    c0, cfl = s["c0"] or scene.value("c0"), s["cfl"] or DEFAULTS["cfl"]
+    st = scene.step(respa=s["dt_sp"], cfl=cfl, c0=c0)
+    return dict(dt=st["dt"], dt_sp=st["dt_sp"], c0=c0, cfl=cfl,
                 skin=s["skin"] or DEFAULTS["skin"])
 
 
@@ -143,44 +114,37 @@ class Job:
 
     def __init__(self, s, args):
         self.s = s
-        self.geom = os.path.join(ROOT, "build", "valve", f"{s['preset']}-s{s['seed']}")
+        self.geom = scenes.scene_folder(s["preset"], s["seed"])
         self.folder = os.path.join(args.out, "runs", s["name"])
         self.proc = None
         self.t0 = None
         self.args = args
 
-    def command(self):
-        p = read_params(self.geom)
-        s, dx, k = self.s, p["dx"], knobs(self.s, p)
-        deck = os.path.join(self.folder, "valve.in")
-        shutil.copyfile(os.path.join(ROOT, "inputs", "valve.in"), deck)
-        v = dict(dmp_root=ROOT, geom=self.geom, preset=s["preset"], seed=s["seed"],
-                 time=self.args.time, period=PERIOD, F=F_TABLE1 * dx / DX_REF,
-                 eps=EPS_PAPER * (dx / DX_REF) ** 2, out=self.folder, nframes=2,
-                 dt=repr(k["dt"]), respa=s["respa"], c0=k["c0"], cfl=k["cfl"], skin=k["skin"],
-                 respa_sticky=s["sticky"])
-        cmd = [self.args.lmp, "-in", deck, "-log", os.path.join(self.folder, "log.lammps"),
-               "-screen", "none"]
-        for k, val in v.items():
-            cmd += ["-var", k, str(val)]
-        return cmd
-
     def start(self):
         os.makedirs(self.folder, exist_ok=True)
+        scene = scenes.load(self.geom)
+        s, k = self.s, knobs(self.s, scene)
+        deck = os.path.join(self.folder, "valve.in")
+        shutil.copyfile(VALVE_DECK, deck)
+        v = dict(geom=self.geom, preset=s["preset"], seed=s["seed"],
+                 time=self.args.time, period=PERIOD, F=scene.F_table1,
+                 eps=EPS_PAPER * scene.eps_scale, out=self.folder, nframes=2,
+                 dt=repr(k["dt"]), respa=s["respa"], c0=k["c0"], cfl=k["cfl"], skin=k["skin"],
+                 respa_sticky=s["sticky"])
         self.t0 = time.time()
-        self.proc = subprocess.Popen(self.command(), cwd=ROOT, env=env_for_mpi(),
-                                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        self.proc = lmp.start(deck, v, lmp=self.args.lmp, screen="none",
+                              log=os.path.join(self.folder, "log.lammps"))
 
     def result(self):
         """Observables and cost of a finished run."""
-        runs = parse_log(os.path.join(self.folder, "log.lammps"))
+        runs = lmp.read_log(os.path.join(self.folder, "log.lammps"))
         loop = runs[-1]
         series = read_series(self.folder)
-        meta = agglomerates.read_valve_json(os.path.join(self.geom, "valve.json"))
+        scene = scenes.load(self.geom)
         dt = read_run_record(self.folder)["dt"]
         rows, _, _, _ = agglomerates.analyse(
             os.path.join(self.folder, "valve.dump"),
-            agglomerates.default_cutoff(agglomerates.rstar_from_json(meta)), dt=dt, quiet=True)
+            **agglomerates.scene_options(scene, regions=False), dt=dt, quiet=True)
         t = series["time"]
         # the agglomerates are compared at the end of the run, the same time for every setting
         if abs(rows[-1]["time"] - loop["steps"] * dt) > 0.5 * dt:
@@ -328,7 +292,8 @@ def parse_args(argv):
     ap.add_argument("--out", required=True, help="output folder")
     ap.add_argument("--jobs", type=int, default=max(1, min(2, os.cpu_count() or 1)),
                     help="runs at a time, one rank each (default: 2 or the core count)")
-    ap.add_argument("--lmp", default="lmp", help="LAMMPS binary (default: lmp)")
+    ap.add_argument("--lmp", default=lmp.default_lmp(),
+                    help="LAMMPS binary (default DMPVALVE_LMP, else lmp)")
     ap.add_argument("--only", nargs="+", help="run only these settings (and the reference)")
     ap.add_argument("--quick", action="store_true",
                     help=f"smoke test: {', '.join(QUICK)} for 0.02 s, t-verlet as reference")
@@ -345,7 +310,7 @@ def finished(folder):
     if not (os.path.isfile(logf) and os.path.isfile(dump)):
         return False
     text = open(logf, errors="replace").read()
-    runs = parse_log(logf)
+    runs = lmp.parse_log(text)
     if "Total wall time" not in text or not runs:
         return False
     stamps = re.findall(r"ITEM: TIMESTEP\n(\d+)", open(dump).read())
@@ -368,8 +333,7 @@ def main(argv=None):
                      f"the settings are {[s['name'] for s in SETTINGS]}")
         settings = [s for s in SETTINGS if s["name"] in args.only or s["role"] == "reference"]
     for s in settings:
-        ensure_geometry(s["preset"], s["seed"],
-                        os.path.join(ROOT, "build", "valve", f"{s['preset']}-s{s['seed']}"))
+        scenes.ensure(s["preset"], s["seed"])
     jobs = [Job(s, args) for s in settings]
     todo = [j for j in jobs if not (args.reuse and finished(j.folder))]
     # the longest first, so the two slots finish together
@@ -402,11 +366,11 @@ def main(argv=None):
                 noise[r["preset"]] = dict(errors_against(r, ref, twin), twin=twin["name"])
     rows = []
     for r in results:
-        p = read_params(os.path.join(ROOT, "build", "valve", f"{r['preset']}-s{r['seed']}"))
+        scene = scenes.load(scenes.scene_folder(r["preset"], r["seed"]))
         row = dict(r, **errors_against(r, ref))
-        k = knobs(r, p)
-        row.update(dt_eff=k["dt"] / spring_step(p), c0_eff=k["c0"],
-                   cfl_eff=k["dt"] * k["c0"] / p["h"], skin_eff=k["skin"])
+        k = knobs(r, scene)
+        row.update(dt_eff=k["dt"] / k["dt_sp"], c0_eff=k["c0"],
+                   cfl_eff=k["dt"] * k["c0"] / scene.value("h"), skin_eff=k["skin"])
         rows.append(row)
     # the second draws measure noise; they are not settings of their own
     scored = [r for r in rows if r["role"] not in ("reference", "noise")]

@@ -1,8 +1,8 @@
 """Malformed commands and files, each with the error it must get (doc/errors.md).
 
-  /usr/bin/python3 tests/python/bad_input_cases.py [--markdown doc/errors.md]
+  PYTHONPATH=. /usr/bin/python3 tests/python/bad_input_cases.py [--markdown doc/errors.md]
 
-runs every case with Debian's lmp and prints (or writes into doc/errors.md, between its
+(from the repository root) runs every case with Debian's lmp (or DMPVALVE_LMP) and prints (or writes into doc/errors.md, between its
 markers) the table of what each case gets; tests/python/test_bad_input.py runs the same cases
 and checks the expected words. A case is a small deck: BASE (a 2D box of SPH fluid, the styles
 set up as in the valve deck) with one line replaced or added, a deck of its own (restarts),
@@ -12,11 +12,11 @@ mistakes but are not: each must run through, and doc/errors.md says why it is va
 import argparse
 import os
 import re
-import subprocess
 import sys
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
+from analysis import lmp as driver
+from analysis.paths import ROOT
+from geometry import scene
 
 # the well-formed deck the cases start from; {KEY} slots are replaced per case
 BASE_LINES = {
@@ -384,14 +384,12 @@ def _valve_files(c, tmp, tiny_geom):
     return deck, {"geom": geom}
 
 
-def run_case(c, tmp, tiny_geom=None, lmp="lmp", plugin=None, nprocs=1):
-    """Runs one case in folder tmp (on nprocs MPI ranks); returns (returncode, output)."""
+def run_case(c, tmp, tiny_geom=None, lmp=None, plugin=None, nprocs=1):
+    """Runs one case in folder tmp (on nprocs MPI ranks) through the run driver; returns
+    (returncode, output). lmp and plugin default to the driver's (DMPVALVE_LMP,
+    DMPVALVE_PLUGIN, else Debian's lmp and the deck's own plugin)."""
     os.makedirs(tmp, exist_ok=True)
-    env = dict(os.environ, OMP_NUM_THREADS="1")
-    if nprocs > 1:
-        env.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-        env.setdefault("OMPI_MCA_btl_vader_single_copy_mechanism", "none")
-    extra = ["-var", "dmp_plugin", plugin] if plugin else []
+    how = dict(lmp=lmp, plugin=plugin, nprocs=nprocs)
     if c["valve"] is not None:
         if c["valve_edit"]:
             deck, var = _valve_files(c, tmp, tiny_geom)
@@ -399,31 +397,21 @@ def run_case(c, tmp, tiny_geom=None, lmp="lmp", plugin=None, nprocs=1):
             deck, var = os.path.join(ROOT, "inputs", "valve.in"), {"geom": tiny_geom}
         var.update({k: v.format(TMP=tmp) for k, v in c["valve"].items()})
         var.setdefault("preset", "tiny")
-        cmd = [lmp, "-in", deck, "-log", "none", "-var", "dmp_root", ROOT, "-var", "out", tmp,
-               "-var", "time", "0.0001"] + extra
-        for k, v in var.items():
-            cmd += ["-var", k, str(v)]
+        variables = dict({"out": tmp, "time": "0.0001"}, **var)
     else:
         if c["pre"] is not None:
             pre = case(c["id"] + "-pre", "", None, **c["pre"])
             with open(os.path.join(tmp, "pre.in"), "w") as fh:
                 fh.write(deck_text(pre, tmp))
-            res = subprocess.run(_mpi(nprocs) + [lmp, "-in", "pre.in", "-log", "none", "-var",
-                                                 "dmp_root", ROOT] + extra,
-                                 cwd=tmp, env=env, capture_output=True, text=True, timeout=300)
+            res = driver.run("pre.in", cwd=tmp, check=False, timeout=300, **how)
             if res.returncode != 0:
                 return res.returncode, "the first deck failed:\n" + res.stdout + res.stderr
         deck = os.path.join(tmp, "case.in")
         with open(deck, "w") as fh:
             fh.write(deck_text(c, tmp))
-        cmd = [lmp, "-in", deck, "-log", "none", "-var", "dmp_root", ROOT] + extra
-    res = subprocess.run(_mpi(nprocs) + cmd, cwd=tmp, env=env, capture_output=True, text=True,
-                         timeout=300)
+        variables = {}
+    res = driver.run(deck, variables, cwd=tmp, check=False, timeout=300, **how)
     return res.returncode, res.stdout + res.stderr
-
-
-def _mpi(nprocs):
-    return ["mpirun", "--oversubscribe", "-np", str(nprocs)] if nprocs > 1 else []
 
 
 def error_line(output):
@@ -463,10 +451,12 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--markdown", help="write the table into this file between its markers")
     ap.add_argument("--tmp", default="/tmp/dmpvalve-bad-input")
-    ap.add_argument("--geom", default=os.path.join(ROOT, "build", "valve", "tiny-s1"))
+    ap.add_argument("--geom", help="the tiny scene (default: build/valve/tiny-s1, generated "
+                                   "when missing)")
     ap.add_argument("--plugin", help="plugin library (default: the loader's)")
     ap.add_argument("--only", nargs="*", help="case ids to run")
     a = ap.parse_args(argv)
+    a.geom = a.geom or scene.ensure("tiny", 1).folder
     rows, valid = [], []
     for c in CASES:
         if a.only and c["id"] not in a.only:

@@ -1,6 +1,5 @@
 """analysis/agglomerates.py: hand-built dumps, and agreement with LAMMPS's compute cluster/atom."""
 import csv
-import json
 import math
 import os
 
@@ -10,7 +9,7 @@ import pytest
 from conftest import ROOT, run_lmp, summary
 
 from analysis import agglomerates as ag
-from analysis.validate import read_dump
+from analysis.dumps import read_dump, scan_headers
 
 DECK = os.path.join(ROOT, "examples", "agglomeration_box", "agglomeration_box.in")
 RSTAR = 1e-4
@@ -131,26 +130,37 @@ def test_periodic_centres_and_near_region_rules(tmp_path):
     polys = {"edge": [[HI[0] - 1e-4, -1e-4], [HI[0] + 1e-4, -1e-4], [HI[0] + 1e-4, 1e-4],
                       [HI[0] - 1e-4, 1e-4]],
              "side": [[-1e-4, 0.4e-3], [0.5e-4, 0.4e-3], [0.5e-4, 0.6e-3], [-1e-4, 0.6e-3]]}
-    meta = {"derived": {"rstar": RSTAR}, "near_leaflet": polys}
-    jpath = tmp_path / "valve.json"
-    jpath.write_text(json.dumps(meta))
+    polys = {k: np.asarray(v) for k, v in polys.items()}
     dump = write_dump(tmp_path / "r.dump", [(0, [2] * 6, xy)])
-    assert ag.rstar_from_json(meta) == RSTAR
-    rows, *_ = ag.analyse(dump, CUT, polygons=ag.polygons_from_json(meta),
-                          region_rule="centre")
+    rows, *_ = ag.analyse(dump, CUT, polygons=polys, region_rule="centre")
     r = rows[0]
     assert (r["n_agglomerates"], r["n_near"], r["mean_near"], r["n_far"]) == (3, 1, 2.0, 2)
     assert r["mean_far"] == pytest.approx(2.0) and r["largest_far"] == 3
-    rows, *_ = ag.analyse(dump, CUT, polygons=ag.polygons_from_json(meta), region_rule="any")
+    rows, *_ = ag.analyse(dump, CUT, polygons=polys, region_rule="any")
     r = rows[0]
     assert (r["n_near"], r["mean_near"], r["largest_near"], r["n_far"], r["mean_far"]) == \
         (2, 2.5, 3, 1, 1.0)
-    # the CLI with --json: rstar from the JSON, region columns in the CSV
+
+
+def test_cli_takes_rstar_type_and_regions_from_the_scene(tiny_scene, tmp_path):
+    """--scene: the cutoff from the scene's r*, its sticky type, its near-leaflet polygons.
+    A pair of sticky particles 1.5 r* apart just behind valve 1's upper tip (inside its
+    region), a single one on the axis between the valves, a non-sticky one beside it."""
+    sc = tiny_scene
+    tip = np.array(sc.leaflets["leaf_v1_up"]["tip_xy"])
+    inside = tip + [0.0, 1.5 * sc.dx]
+    xy = np.array([inside, inside + [1.5 * sc.rstar, 0.0],
+                   [sc.derived["xflow"], 0.0], [sc.derived["xflow"], 1.5 * sc.rstar]])
+    assert ag.inside_regions(xy[:2], sc.near_leaflet, (0, -1), (sc.Lx, 1), (True, False)).all()
+    st, fl = sc.types["sticky"], sc.types["fluid"]
+    dump = write_dump(tmp_path / "v.dump", [(0, [st, st, st, fl], xy)],
+                      lo=(0.0, -0.01, -5e-4), hi=(sc.Lx, 0.01, 5e-4))
     out = tmp_path / "out"
-    assert ag.main([dump, "--json", str(jpath), "--out", str(out), "--quiet"]) == 0
-    with open(out / "r_agglomerates.csv") as f:
+    assert ag.main([dump, "--scene", sc.folder, "--out", str(out), "--quiet"]) == 0
+    with open(out / "v_agglomerates.csv") as f:
         row = next(csv.DictReader(f))
-    assert float(row["mean_near"]) == 2.0 and int(row["n_far"]) == 2
+    assert (int(row["n_sticky"]), int(row["n_agglomerates"])) == (3, 2)
+    assert (int(row["n_near"]), float(row["mean_near"]), int(row["n_far"])) == (1, 2.0, 1)
 
 
 def test_cli_series_distribution_plot_and_time_headers(tmp_path, capsys):
@@ -160,7 +170,7 @@ def test_cli_series_distribution_plot_and_time_headers(tmp_path, capsys):
     xs = [np.column_stack([np.arange(n) * f * RSTAR, np.zeros(n)]) for f in (3.0, 1.7, 1.2)]
     frames = [(1000 * k, [2] * n, xy) for k, xy in enumerate(xs)]
     dump = write_dump(tmp_path / "t.dump", frames, time_header=True)
-    assert not ag.mdanalysis_can_read(ag.scan_headers(dump))
+    assert not ag.mdanalysis_can_read(scan_headers(dump))
     out = tmp_path / "o"
     assert ag.main([dump, "--out", str(out)]) == 0
     printed = capsys.readouterr()
@@ -179,7 +189,7 @@ def test_cli_series_distribution_plot_and_time_headers(tmp_path, capsys):
     assert os.path.getsize(out / "t_mean_size.png") > 1000
     # the same frames without time headers go through MDAnalysis; --dt gives the time
     dump2 = write_dump(tmp_path / "u.dump", frames)
-    assert ag.mdanalysis_can_read(ag.scan_headers(dump2))
+    assert ag.mdanalysis_can_read(scan_headers(dump2))
     assert ag.main([dump2, "--out", str(out), "--dt", "2e-6", "--quiet"]) == 0
     with open(out / "u_agglomerates.csv") as f:
         assert float(list(csv.DictReader(f))[2]["time"]) == pytest.approx(4e-3)
@@ -202,7 +212,7 @@ def test_same_partition_as_compute_cluster_atom(plugin_built, tmp_path, variable
     assert len(lammps) == s["clusters"]
     assert len(lammps) < s["sticky"]           # something did agglomerate
     # the deck's dump (id type x y c_clus, no z column): the numpy reader
-    headers = ag.scan_headers(dump)
+    headers = scan_headers(dump)
     assert headers[0].periodic == (True, True, True)
     assert not ag.mdanalysis_can_read(headers)
     rows, _, frame, labels = ag.analyse(dump, ag.default_cutoff(RSTAR))

@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 
 from analysis import flows
-from analysis.validate import read_dump, relative_l2, tait_pressure, trajectory_difference
+from analysis.validate import relative_l2, tait_pressure, trajectory_difference
+from analysis.dumps import read_dump
 
 L, NU, F, V0 = 1e-3, 1e-6, 1e-4, 2.5e-5
 

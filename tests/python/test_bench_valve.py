@@ -1,28 +1,22 @@
 """The valve benchmarks (bench/valve_speed_error.py, bench/valve_scaling.py): their pieces on
 made-up input, their smoke runs, and the shipped defaults they mark."""
 import os
-import re
-import sys
 
 import numpy as np
 import pytest
 
-from conftest import ROOT
-
-sys.path.insert(0, os.path.join(ROOT, "bench"))
-import valve_speed_error as vse  # noqa: E402
-import valve_scaling as vsc      # noqa: E402
+from bench import valve_scaling as vsc
+from bench import valve_speed_error as vse
 
 
-def test_defaults_marked_on_the_plot_are_the_decks():
-    """The 'default' points of the speed-error plot run what inputs/valve.in runs unasked."""
-    deck = open(os.path.join(ROOT, "inputs", "valve.in")).read()
-    for key, value in vse.DEFAULTS.items():
-        m = re.search(rf"^variable {key}\s+index\s+(\S+)", deck, re.M)
-        assert m and float(m.group(1)) == value, key
+def test_defaults_marked_on_the_plot_are_the_decks(tiny_scene):
+    """The 'default' points of the speed-error plot run what inputs/valve.in runs unasked:
+    its respa, cfl and skin (read from the deck), and so the step the deck takes itself."""
     dflt = [s for s in vse.SETTINGS if s["role"] == "default"]
-    assert dflt and all(s["respa"] == vse.DEFAULTS["respa"] and s["c0"] is None and
-                        s["skin"] is None and s["cfl"] is None for s in dflt)
+    assert dflt and all(s["respa"] == s["dt_sp"] == vse.DEFAULTS["respa"] and s["c0"] is None
+                        and s["skin"] is None and s["cfl"] is None for s in dflt)
+    k = vse.knobs(dflt[0], tiny_scene)
+    assert k["dt"] == tiny_scene.step(respa=vse.DEFAULTS["respa"], cfl=vse.DEFAULTS["cfl"])["dt"]
 
 
 def test_pareto_front_keeps_only_the_unbeaten():

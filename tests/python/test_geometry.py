@@ -1,8 +1,8 @@
 """geometry.valve: Table 1 counts, scaling with dx, determinism, spacing invariants,
-malformed parameters, and the data file read by lmp (read_data with the SPH-state section)."""
+malformed parameters, the scene folder through its loader, and the data file read by lmp
+(read_data with the SPH-state section)."""
 import json
 import math
-import shutil
 import subprocess
 import sys
 import time
@@ -12,14 +12,17 @@ import pytest
 
 from conftest import ROOT, run_lmp, summary
 
-from geometry import valve
+from geometry import build, contract, rules, writers
+from geometry import params as gp
+from geometry import scene as scenes_mod
+from geometry.shapes import point_in_polygon
 
 REL_TOL = 0.05          # the paper preset: each count within 5% of Table 1
 
 
 @pytest.fixture(scope="module")
 def scenes():
-    return {p: valve.build(valve.default_params(p), quiet=True) for p in valve.PRESETS}
+    return {p: build.build(gp.default_params(p), quiet=True) for p in gp.PRESETS}
 
 
 def _cli(args, cwd=ROOT):
@@ -27,28 +30,19 @@ def _cli(args, cwd=ROOT):
                           capture_output=True, text=True, timeout=120)
 
 
-def _read_params_in(path):
-    out = {}
-    for ln in open(path):
-        if ln.startswith("variable "):
-            _, name, style, val = ln.split("#")[0].split()
-            out[name] = (style, float(val))
-    return out
-
-
 # --- counts ------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("kind", ["total", "fluid", "sticky", "fixed", "flexible", "leaflet"])
 def test_paper_counts_within_5_percent_of_table1(scenes, kind):
     c = scenes["paper"].counts()
-    assert c[kind] == pytest.approx(valve.TABLE1[kind], rel=REL_TOL), (kind, c[kind])
+    assert c[kind] == pytest.approx(gp.TABLE1[kind], rel=REL_TOL), (kind, c[kind])
 
 
 def test_paper_leaflets_351_each_in_two_layers(scenes):
     sc = scenes["paper"]
     for name, lf in sc.leaflets.items():
-        assert lf["n"] == pytest.approx(valve.TABLE1["per_leaflet"], rel=REL_TOL), name
-        assert lf["n"] % valve.N_LEAF_LAYERS == 0
+        assert lf["n"] == pytest.approx(gp.TABLE1["per_leaflet"], rel=REL_TOL), name
+        assert lf["n"] % gp.N_LEAF_LAYERS == 0
 
 
 def test_paper_preset_cli_writes_everything_quickly(tmp_path):
@@ -75,7 +69,7 @@ def test_small_and_tiny_sizes(scenes, preset, lo, hi):
 
 
 def test_same_sticky_fraction_in_every_preset(scenes):
-    f = valve.SCENE_DEFAULTS["sticky_fraction"]
+    f = gp.SCENE_DEFAULTS["sticky_fraction"]
     assert f == pytest.approx(15520 / 156550)
     for preset, sc in scenes.items():
         c = sc.counts()
@@ -97,10 +91,10 @@ def test_same_physical_shape_in_every_preset(scenes):
 
 # --- scaling -----------------------------------------------------------------------------
 
-@pytest.mark.parametrize("preset", list(valve.PRESETS))
+@pytest.mark.parametrize("preset", list(gp.PRESETS))
 def test_scaling_with_dx(scenes, preset):
-    d = valve.derived(scenes[preset])
-    dx = valve.PRESETS[preset]
+    d = build.derived(scenes[preset])
+    dx = gp.PRESETS[preset]
     assert d["dx"] == dx
     assert d["mass"] == pytest.approx(1056 * dx ** 2, rel=1e-12)
     assert d["h"] == pytest.approx(2.5 * dx, rel=1e-12)
@@ -112,15 +106,66 @@ def test_scaling_with_dx(scenes, preset):
         assert d["mass"] == pytest.approx(1.056e-5) and d["h"] == pytest.approx(2.5e-4)
 
 
-def test_params_in_matches_json(tmp_path):
+def test_scene_round_trips_through_the_loader(scenes, tmp_path):
+    """What the generator writes, geometry.scene.load() reads back: the derived values, the
+    counts, the contract (types, groups, type sets) in valve.json and in valve.params.in,
+    the leaflets and the near-leaflet regions, and the rules the deck evaluates."""
     assert _cli(["--preset", "tiny", "--out", str(tmp_path), "--no-png", "--quiet"]).returncode == 0
-    pin = _read_params_in(tmp_path / "valve.params.in")
+    sc = scenes_mod.load(tmp_path)
+    built = scenes["tiny"]
+    assert sc.meta["format"] == contract.FORMAT and sc.value("scene_format") == contract.FORMAT
+    assert (sc.preset, sc.seed, sc.dx, sc.Lx) == ("tiny", 1, built.lay["dx"], built.lay["Lx"])
+    assert sc.derived == build.derived(built)
+    assert sc.counts == json.loads(json.dumps(built.counts()))
+    # the contract: every type, bond type and group, in both files
+    assert sc.types == contract.TYPES
+    assert sc.type_names == contract.TYPE_NAMES
+    for name, t in contract.TYPES.items():
+        assert sc.value(f"type_{name}") == t
+    for name, b in contract.BOND_TYPES.items():
+        assert sc.value(f"bond_{name}") == b
+    for name, (style, ids, _) in contract.GROUPS.items():
+        assert sc.groups[name]["style"] == style and sc.groups[name]["ids"] == list(ids)
+        assert sc.variables[f"group_{name}"] == ("string", f"{style} {' '.join(map(str, ids))}")
+    for name, (types, _) in contract.TYPE_SETS.items():
+        assert sc.types_of(name) == types
+        lo, hi = min(types), max(types)
+        assert sc.variables[f"types_{name}"][1] == (f"{lo}*{hi}" if hi > lo else str(lo))
+    assert sc.fluid_types == (contract.T_FLUID, contract.T_STICKY)
+    assert set(sc.solid_types) == set(contract.TYPES.values()) - set(sc.fluid_types)
+    # every number the deck reads, as written (12 digits; 17 for the exact ones)
+    for name, style, _ in writers.PARAM_VARS:
+        assert sc.variables[name][0] == style
+        rel = 0 if name in writers.EXACT else 1e-11
+        assert sc.value(name) == pytest.approx(sc.derived[name], rel=rel, abs=0), name
+    assert sc.variables["Krep"][0] == "index" and sc.variables["dx"][0] == "equal"
+    tips = {int(sc.value(k)) for k in ("tip_v1_up", "tip_v1_lo", "tip_v2_up", "tip_v2_lo")}
+    assert tips == {lf["tip_id"] for lf in sc.leaflets.values()}
+    assert sc.leaflets == json.loads(json.dumps(built.leaflets))
+    for k, poly in built.near_leaflet.items():
+        np.testing.assert_array_equal(sc.near_leaflet[k], np.asarray(poly))
+    # the rules: the deck's formulas, and Python's reading of them
+    for rule in rules.STEP_RULES:
+        assert sc.variables[rule.name] == ("equal", rule.text)
+    st = sc.step(respa=1, cfl=0.1)
+    assert st["dt_sp"] == pytest.approx(1 / math.sqrt(12 * 5e6 / (1056 * sc.dx ** 2)), rel=1e-15)
+    assert st["dt_ac"] == pytest.approx(0.1 * 2.5 * sc.dx / 10.0, rel=1e-15)
+    assert st["dt"] == pytest.approx(min(st["dt_sp"], st["dt_ac"]), rel=1e-14)
+    big = sc.step(respa=100, cfl=0.1)
+    assert big["dt"] == pytest.approx(big["dt_ac"], rel=1e-14)      # the acoustic limit binds
+    assert sc.eps_scale == pytest.approx((sc.dx / 1e-4) ** 2, rel=1e-15)
+    assert sc.F_table1 == pytest.approx(0.008 * sc.dx / 1e-4, rel=1e-15)
+
+
+def test_a_scene_of_another_format_is_refused(tmp_path):
+    assert _cli(["--preset", "tiny", "--out", str(tmp_path), "--no-data", "--quiet"]).returncode == 0
     meta = json.load(open(tmp_path / "valve.json"))
-    for name, _, _ in valve.PARAM_VARS:
-        assert pin[name][1] == pytest.approx(meta["derived"][name], rel=1e-10), name
-    assert pin["Krep"][0] == "index" and pin["dx"][0] == "equal"
-    tips = {int(pin[k][1]) for k in ("tip_v1_up", "tip_v1_lo", "tip_v2_up", "tip_v2_lo")}
-    assert tips == {lf["tip_id"] for lf in meta["leaflets"].values()}
+    del meta["format"]                                  # as the generator wrote before format 2
+    (tmp_path / "valve.json").write_text(json.dumps(meta))
+    with pytest.raises(scenes_mod.SceneError, match="format 1, this checkout reads format 2"):
+        scenes_mod.load(tmp_path)
+    with pytest.raises(scenes_mod.SceneError, match="no scene in"):
+        scenes_mod.load(tmp_path / "nothing")
 
 
 @pytest.mark.parametrize("preset", ["tiny", "small"])
@@ -129,7 +174,7 @@ def test_sticky_particles_start_apart(scenes, preset):
     x boundary too), so the agglomerate analysis starts at mean size 1, as the paper's Fig. 4."""
     from analysis import agglomerates
     sc = scenes[preset]
-    st = sc.type == valve.T_STICKY
+    st = sc.type == contract.T_STICKY
     dx, lx = sc.lay["dx"], sc.lay["Lx"]
     pos = np.column_stack([sc.x[st], sc.y[st]])
     lo, hi = (0.0, -1.0), (lx, 1.0)
@@ -137,7 +182,7 @@ def test_sticky_particles_start_apart(scenes, preset):
     assert n == len(pos) and sc.sticky_draw == "separated"
     # a plain random draw at the same fraction would put ~40% of them in pairs or larger
     rng = np.random.default_rng(0)
-    fl = np.flatnonzero((sc.type == valve.T_STICKY) | (sc.type == valve.T_FLUID))
+    fl = np.flatnonzero((sc.type == contract.T_STICKY) | (sc.type == contract.T_FLUID))
     rnd = rng.choice(fl, size=len(pos), replace=False)
     n_rnd, _ = agglomerates.label_agglomerates(np.column_stack([sc.x[rnd], sc.y[rnd]]), lo, hi,
                                                (True, False), 1.99 * dx)
@@ -145,9 +190,9 @@ def test_sticky_particles_start_apart(scenes, preset):
 
 
 def test_sticky_draw_falls_back_to_random_beyond_the_sublattice():
-    p = valve.default_params("tiny")
+    p = gp.default_params("tiny")
     p["sticky_fraction"] = 0.5
-    sc = valve.build(p, quiet=True)
+    sc = build.build(p, quiet=True)
     assert sc.sticky_draw == "random"
     c = sc.counts()
     assert abs(c["sticky"] - 0.5 * (c["fluid"] + c["sticky"])) <= 0.5
@@ -156,11 +201,11 @@ def test_sticky_draw_falls_back_to_random_beyond_the_sublattice():
 # --- determinism -------------------------------------------------------------------------
 
 def test_deterministic_by_seed(tmp_path):
-    a = valve.build(valve.default_params("tiny"), quiet=True)
-    b = valve.build(valve.default_params("tiny"), quiet=True)
-    p2 = valve.default_params("tiny")
+    a = build.build(gp.default_params("tiny"), quiet=True)
+    b = build.build(gp.default_params("tiny"), quiet=True)
+    p2 = gp.default_params("tiny")
     p2["seed"] = 2
-    c = valve.build(p2, quiet=True)
+    c = build.build(p2, quiet=True)
     for field in ("x", "y", "type", "mol", "bonds"):
         np.testing.assert_array_equal(getattr(a, field), getattr(b, field))
     np.testing.assert_array_equal(a.x, c.x)
@@ -175,7 +220,7 @@ def test_deterministic_by_seed(tmp_path):
 
 # --- invariants --------------------------------------------------------------------------
 
-@pytest.mark.parametrize("preset", list(valve.PRESETS))
+@pytest.mark.parametrize("preset", list(gp.PRESETS))
 def test_spacing_bonds_and_bodies(scenes, preset):
     from scipy.spatial import cKDTree
     sc = scenes[preset]
@@ -184,7 +229,7 @@ def test_spacing_bonds_and_bodies(scenes, preset):
     tree = cKDTree(pts, boxsize=[lay["Lx"], 8 * lay["ybox"]])
     d, _ = tree.query(pts, k=2)
     assert d[:, 1].min() >= 0.5 * dx                      # no two particles closer than dx/2
-    fluid = sc.type <= valve.T_STICKY
+    fluid = sc.type <= contract.T_STICKY
     dfs, _ = cKDTree(pts[~fluid], boxsize=[lay["Lx"], 8 * lay["ybox"]]).query(pts[fluid])
     assert dfs.min() >= 0.9 * dx * (1 - 1e-9)             # solids keep off the fluid
     assert np.all(np.abs(sc.y[fluid]) < lay["ymax_lumen"])
@@ -193,19 +238,19 @@ def test_spacing_bonds_and_bodies(scenes, preset):
     assert np.all(np.isin(t1, [4, 5, 6]) & np.isin(t2, [4, 5, 6]))   # never fluid/fixed
     assert np.all(sc.mol[b[:, 0] - 1] == sc.mol[b[:, 1] - 1])        # never between bodies
     r = np.hypot(sc.x[b[:, 0] - 1] - sc.x[b[:, 1] - 1], sc.y[b[:, 0] - 1] - sc.y[b[:, 1] - 1])
-    r0 = valve.rest_lengths(lay)
+    r0 = build.rest_lengths(lay)
     np.testing.assert_allclose(r, [r0[t] for t in b[:, 2]], rtol=1e-9)
     flex = np.isin(sc.mol[b[:, 0] - 1], [2, 3])
     assert set(b[flex, 2]) == {1, 2} and set(b[~flex, 2]) == {3, 4}
     # anchors: 2 columns at each leaflet base, 2 at each end of each flexible strip
     for lf in sc.leaflets.values():
-        assert len(lf["anchor_ids"]) == valve.N_ANCHOR_COLS * valve.N_LEAF_LAYERS
+        assert len(lf["anchor_ids"]) == gp.N_ANCHOR_COLS * gp.N_LEAF_LAYERS
     for name in ("flex1_up", "flex1_lo", "flex2_up", "flex2_lo"):
         lo, hi = sc.bodies[name]["ids"]
-        assert np.sum(sc.type[lo - 1:hi] == valve.T_ANCHOR) == 2 * 2 * valve.N_FLEX_LAYERS
+        assert np.sum(sc.type[lo - 1:hi] == contract.T_ANCHOR) == 2 * 2 * gp.N_FLEX_LAYERS
 
 
-@pytest.mark.parametrize("preset", list(valve.PRESETS))
+@pytest.mark.parametrize("preset", list(gp.PRESETS))
 def test_leaflet_tips_and_near_leaflet_regions(scenes, preset):
     sc = scenes[preset]
     for k in (1, 2):
@@ -216,11 +261,11 @@ def test_leaflet_tips_and_near_leaflet_regions(scenes, preset):
             ids = np.arange(lf["ids"][0], lf["ids"][1] + 1)
             assert sc.y[lf["tip_id"] - 1] * sgn == pytest.approx(np.min(sgn * sc.y[ids - 1]))
             assert sc.x[lf["tip_id"] - 1] == pytest.approx(sc.lay["xtip"][k - 1], rel=1e-12)
-            inside = valve.point_in_polygon(sc.x[ids - 1], sc.y[ids - 1],
+            inside = point_in_polygon(sc.x[ids - 1], sc.y[ids - 1],
                                             sc.near_leaflet[f"valve{k}"])
             assert inside.all(), f"leaflet {lf['mol']} leaves its near-leaflet region"
-        fl = sc.type <= valve.T_STICKY
-        assert valve.point_in_polygon(sc.x[fl], sc.y[fl], sc.near_leaflet[f"valve{k}"]).sum() > 50
+        fl = sc.type <= contract.T_STICKY
+        assert point_in_polygon(sc.x[fl], sc.y[fl], sc.near_leaflet[f"valve{k}"]).sum() > 50
 
 
 # --- malformed parameters ----------------------------------------------------------------
@@ -247,10 +292,10 @@ BAD = [
 
 @pytest.mark.parametrize("override,param", BAD, ids=[f"{k}={v}" for (d, _) in BAD for k, v in d.items()])
 def test_malformed_parameters_raise(override, param):
-    p = valve.default_params("tiny")
+    p = gp.default_params("tiny")
     p.update(override)
-    with pytest.raises(valve.GeometryError) as exc:
-        valve.build(p, quiet=True)
+    with pytest.raises(gp.GeometryError) as exc:
+        build.build(p, quiet=True)
     err = exc.value
     assert isinstance(err, ValueError)
     assert err.param == param and err.value == list(override.values())[0]
@@ -280,10 +325,10 @@ fix dmp_sph_state all property/atom d_rho d_drho d2_vest 3
 read_data valve.data extra/bond/per/atom 8 extra/special/per/atom 30 fix dmp_sph_state NULL dmp_sph_state
 include valve.params.in
 bond_style harmonic
-bond_coeff 1 ${Kb_flex} ${r0_flex}
-bond_coeff 2 ${Kb_flex} ${r0_flex_diag}
-bond_coeff 3 ${Kb_leaf} ${r0_leaf}
-bond_coeff 4 ${Kb_leaf} ${r0_leaf_diag}
+bond_coeff ${bond_flex} ${Kb_flex} ${r0_flex}
+bond_coeff ${bond_flex_diag} ${Kb_flex} ${r0_flex_diag}
+bond_coeff ${bond_leaf} ${Kb_leaf} ${r0_leaf}
+bond_coeff ${bond_leaf_diag} ${Kb_leaf} ${r0_leaf_diag}
 pair_style zero ${dx}
 pair_coeff * *
 compute r all property/atom d_rho
@@ -296,40 +341,40 @@ variable nb equal bonds
 variable eb equal ebond
 variable rlo equal c_rmin
 variable rhi equal c_rmax
-group t1 type 1
-group t2 type 2
-group t3 type 3
-group t4 type 4
-group t5 type 5
-group t6 type 6
-group m0 molecule 0
-group m1 molecule 1
-group m2 molecule 2
-group m3 molecule 3
-group m11 molecule 11
-group m12 molecule 12
-group m21 molecule 21
-group m22 molecule 22
-variable mass1 equal mass(t1)/count(t1)
-variable mass6 equal mass(t6)/count(t6)
-print "GEOM atoms=${na} bonds=${nb} ebond=${eb} rhomin=${rlo} rhomax=${rhi} mass1=${mass1} mass6=${mass6}"
-print "GEOMT t1=$(count(t1)) t2=$(count(t2)) t3=$(count(t3)) t4=$(count(t4)) t5=$(count(t5)) t6=$(count(t6))"
-print "GEOMM m0=$(count(m0)) m1=$(count(m1)) m2=$(count(m2)) m3=$(count(m3)) m11=$(count(m11)) m12=$(count(m12)) m21=$(count(m21)) m22=$(count(m22))"
+print "GEOM atoms=${na} bonds=${nb} ebond=${eb} rhomin=${rlo} rhomax=${rhi}"
 """
+
+
+def check_deck(sc):
+    """DECK and, for every type and molecule the scene names, a group, its count and mass."""
+    lines = [DECK]
+    for t in sc.type_names:
+        lines.append(f"group t{t} type {t}")
+    for m in sc.meta["contract"]["molecules"]:
+        lines.append(f"group m{m} molecule {m}")
+    lines.append("print \"GEOMT " + " ".join(f"t{t}=$(count(t{t}))" for t in sc.type_names) + "\"")
+    lines.append("print \"GEOMASS " + " ".join(f"t{t}=$(mass(t{t})/count(t{t}))"
+                                               for t in sc.type_names) + "\"")
+    lines.append("print \"GEOMM " + " ".join(f"m{m}=$(count(m{m}))"
+                                             for m in sc.meta["contract"]["molecules"]) + "\"")
+    return "\n".join(lines) + "\n"
 
 
 @pytest.mark.parametrize("preset", ["tiny", "small"])
 def test_data_file_loads_in_lammps(plugin_built, tmp_path, preset):
     assert _cli(["--preset", preset, "--out", str(tmp_path), "--no-png", "--quiet"]).returncode == 0
-    (tmp_path / "check.in").write_text(DECK)
+    sc = scenes_mod.load(tmp_path)
+    (tmp_path / "check.in").write_text(check_deck(sc))
     res = run_lmp("check.in", cwd=str(tmp_path), timeout=300)
-    meta = json.load(open(tmp_path / "valve.json"))
-    c = meta["counts"]
+    c = sc.counts
     g = summary(res.stdout, "GEOM")
     assert (g["atoms"], g["bonds"]) == (c["total"], c["bonds"])
     assert abs(g["ebond"]) < 1e-12          # every spring starts at its rest length
     assert g["rhomin"] == g["rhomax"] == 1056
-    assert g["mass1"] == pytest.approx(meta["derived"]["mass"]) == g["mass6"]
+    # one mass for every type: rho0 dx^2
+    masses = summary(res.stdout, "GEOMASS")
+    assert len(masses) == len(sc.types)
+    assert all(m == pytest.approx(sc.derived["mass"], rel=1e-12) for m in masses.values())
     t = summary(res.stdout, "GEOMT")
     assert {int(k[1:]): int(v) for k, v in t.items()} == {int(k): v for k, v in c["per_type"].items()}
     m = summary(res.stdout, "GEOMM")

@@ -4,7 +4,6 @@ stops with an error that names the cause and the fix; never a NaN carried on or 
 Two of them are in test_bad_input.py: a time step 2x beyond the springs' limit
 (valve-dt-springs) and beyond the acoustic limit (fix-dt-acoustic), and particles placed on
 top of each other or of a wall (sph-overlap, fsi-overlap)."""
-import json
 import os
 import re
 
@@ -12,59 +11,58 @@ import numpy as np
 import pytest
 
 from analysis import agglomerates
-from analysis.validate import read_dump_frames
 from analysis.valve_plots import escaped_fluid, read_series
-from conftest import ROOT, run_lmp, summary
-from test_restart import FIXES, SETUP
-
-DECK = os.path.join(ROOT, "inputs", "valve.in")
+from conftest import run_lmp, summary
+from analysis.paths import VALVE_DECK as DECK
+from analysis.dumps import read_frames
+from sph_box import FIXES, SETUP
 
 
 def _finite_frames(out):
-    frames = read_dump_frames(os.path.join(out, "valve.dump"))
+    frames = read_frames(os.path.join(out, "valve.dump"))
     for _, _, d in frames:
         for k in ("x", "y", "vx", "vy"):
             assert np.all(np.isfinite(d[k])), k
     return frames
 
 
-def test_strongest_stickiness_of_the_paper(plugin_built, tiny_geometry, tmp_path):
+def test_strongest_stickiness_of_the_paper(plugin_built, tiny_scene, tmp_path):
     """eps = 2e-5 J (paper-equivalent, x (dx/1e-4)^2 = 64 at the tiny preset): the sticky
     particles clump within 0.03 s and the run stays stable (fix dmp/sph's checks pass)."""
-    res = run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.03, eps=2e-5 * 64, out=tmp_path,
-                             nframes=3))
+    res = run_lmp(DECK, dict(geom=tiny_scene.folder, preset="tiny", time=0.03,
+                             eps=2e-5 * tiny_scene.eps_scale, out=tmp_path, nframes=3))
     s = summary(res.stdout, "VALVE")
-    assert s["atoms"] == 3556 and s["n_outside"] == 0
+    assert s["atoms"] == tiny_scene.counts["total"] and s["n_outside"] == 0
     frames = _finite_frames(tmp_path)
-    meta = agglomerates.read_valve_json(os.path.join(tiny_geometry, "valve.json"))
-    rows, _, _, _ = agglomerates.analyse(
-        os.path.join(tmp_path, "valve.dump"),
-        agglomerates.default_cutoff(agglomerates.rstar_from_json(meta)))
+    rows, _, _, _ = agglomerates.analyse(os.path.join(tmp_path, "valve.dump"),
+                                         **agglomerates.scene_options(tiny_scene, regions=False))
     assert rows[0]["mean_size"] == 1.0 and rows[-1]["mean_size"] > 2.0, rows[-1]
     assert len(frames) >= 3
 
 
-def test_five_times_the_papers_force_presses_the_leaflets_together(plugin_built, tiny_geometry,
+def test_five_times_the_papers_force_presses_the_leaflets_together(plugin_built, tiny_scene,
                                                                    tmp_path):
     """F = 5 x Table 1 (0.32 N/m per tiny-preset particle, 25 x the calibrated default), square
     waveform: section 1 closes valve 1 by reverse pressure until its tips touch (contact
     repulsion at 1 dx); the leaflets never pass through each other, no fluid leaves."""
-    res = run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.1, period=0.4, F=0.32,
-                             waveform="square", out=tmp_path, nframes=10))
+    sc = tiny_scene
+    res = run_lmp(DECK, dict(geom=sc.folder, preset="tiny", time=0.1, period=0.4,
+                             F=5 * sc.F_table1, waveform="square", out=tmp_path, nframes=10))
     s = summary(res.stdout, "VALVE")
-    assert s["atoms"] == 3556
+    assert s["atoms"] == sc.counts["total"]
     series = read_series(str(tmp_path))
-    dx = 8e-4
-    assert series["gap1"].min() < 0.8e-3 * 1.05       # tips pressed to contact (1 dx)
+    dx = sc.dx
+    gap0 = sc.params["tip_gap"]
+    assert series["gap1"].min() < dx * 1.05            # tips pressed to contact (1 dx)
     assert series["gap1"].min() > 0.5 * dx             # ... but not through each other
-    assert series["gap2"].max() > 1.05e-3              # valve 2 opens
+    assert series["gap2"].max() > 1.05 * gap0          # valve 2 opens
     frames = _finite_frames(tmp_path)
     # no fluid got through a wall (the unpushed section bulges outward under this force, so
     # the deck's fixed |y| bound n_outside is not the test here; measured over 0.4 s: it
     # reaches 32 where section 2 bulges 3.8 mm out, while escaped_fluid stays 0)
-    assert all(escaped_fluid(f, dx, 0.1792) == 0 for f in frames)
-    # the upper and lower leaflets of each valve (mol 11/12, 21/22) stay apart everywhere
-    bodies = json.load(open(os.path.join(tiny_geometry, "valve.json")))["bodies"]
+    assert all(escaped_fluid(f, dx, sc.Lx, sc.fluid_types, sc.solid_types) == 0 for f in frames)
+    # the upper and lower leaflets of each valve stay apart everywhere
+    bodies = sc.bodies
     ids = {name: np.arange(b["ids"][0], b["ids"][1] + 1) for name, b in bodies.items()
            if name.startswith("leaf_")}
     for _, _, d in frames:
@@ -77,7 +75,7 @@ def test_five_times_the_papers_force_presses_the_leaflets_together(plugin_built,
             assert np.all(up[:, 1] > lo[:, 1].min())     # upper leaflet stays above
 
 
-def test_restart_mid_cycle_continues_exactly(plugin_built, tiny_geometry, tmp_path):
+def test_restart_mid_cycle_continues_exactly(plugin_built, tiny_geometry, tiny_scene, tmp_path):
     """0.006 s straight against 0.003 s, write_restart, read_restart, on to 0.006 s (mid-way
     through the first contraction of a 0.01 s cycle): the same frames, the same contraction
     force at every thermo row, positions and velocities equal to round-off."""
@@ -89,8 +87,8 @@ def test_restart_mid_cycle_continues_exactly(plugin_built, tiny_geometry, tmp_pa
     run_lmp(DECK, dict(base, time=0.003, nframes=1, out=tmp_path / "b", restart="yes"))
     assert os.path.isfile(tmp_path / "b" / "valve.restart")
     run_lmp(DECK, dict(base, time=0.006, nframes=2, out=tmp_path / "b", **{"continue": "yes"}))
-    a = read_dump_frames(tmp_path / "a" / "valve.dump")
-    b = read_dump_frames(tmp_path / "b" / "valve.dump")
+    a = read_frames(tmp_path / "a" / "valve.dump")
+    b = read_frames(tmp_path / "b" / "valve.dump")
     assert [f[0] for f in a] == [f[0] for f in b]     # the same frames, appended
     # not bit for bit, as LAMMPS restarts go: the continued run builds its neighbour lists
     # afresh (its pair sums run in another order), and its set-up forces see the solids'
@@ -98,7 +96,7 @@ def test_restart_mid_cycle_continues_exactly(plugin_built, tiny_geometry, tmp_pa
     # coupling and fix viscous depend on it). After 223 more steps of the default respa 4
     # that leaves 2e-7 dx in positions and 5e-6 of the largest speed in velocities (measured;
     # Verlet: 3e-9 dx and 1e-7), far below anything physical
-    dx = 8e-4
+    dx = tiny_scene.dx
     for key, scale, tol in (("x", dx, 2e-6), ("y", dx, 2e-6), ("vx", None, 5e-5),
                             ("vy", None, 5e-5)):
         ref = a[-1][2][key]
@@ -162,9 +160,9 @@ def test_escaped_fluid_counts_only_fluid_beyond_the_walls():
     fy = np.array([0.5e-3, 2.5e-3, -0.5e-3, 1.3e-3, -1.02e-3])   # the 4th is out
     d = {"x": np.concatenate([x, x, fx]), "y": np.concatenate([wall_y, -wall_y, fy]),
          "type": np.concatenate([np.full(2 * len(x), 3), np.ones(len(fx), int)])}
-    assert escaped_fluid((0, None, d), 0.1e-3, 10e-3) == 1
+    assert escaped_fluid((0, None, d), 0.1e-3, 10e-3, (1,), (3,)) == 1
     d["y"][-1] = -1.2e-3                                            # and now the 5th
-    assert escaped_fluid((0, None, d), 0.1e-3, 10e-3) == 2
+    assert escaped_fluid((0, None, d), 0.1e-3, 10e-3, (1,), (3,)) == 2
 
 
 def test_the_checks_change_nothing(plugin_built, tmp_path):

@@ -11,8 +11,8 @@ import os
 import numpy as np
 import pytest
 
-from analysis.validate import read_dump_frames
 from conftest import LMP_2025, ON_DEBIAN_LMP, PLUGIN, PLUGIN_2025, ROOT, run_lmp, summary
+from analysis.dumps import read_frames
 
 DECKS = os.path.join(ROOT, "inputs", "validation")
 DEBIAN = dict(lmp="lmp", plugin=os.path.join(ROOT, "build", "dmpvalveplugin.so"))
@@ -84,7 +84,7 @@ def _valve(tmp_path, name, tiny_geometry, nprocs, host, env=None, **var):
     res = run_lmp(os.path.join(ROOT, "inputs", "valve.in"),
                   dict(geom=tiny_geometry, preset="tiny", time=0.003, period=0.6, nframes=2,
                        dumpfmt="%.17g", out=out, **var), nprocs=nprocs, env=env, **host)
-    frames = read_dump_frames(out / "valve.dump")
+    frames = read_frames(out / "valve.dump")
     return res, frames[-1][2]
 
 
@@ -96,15 +96,17 @@ def _diff(a, b):
 
 @pytest.mark.parametrize("nprocs", [1, 2])
 def test_valve_same_in_both_versions(plugin_built, tiny_geometry, tmp_path, nprocs):
-    """400 steps of the tiny valve (fluid, leaflets, sticky particles, contraction, respa):
-    LAMMPS 2025 through both routes against Debian's lmp on one rank."""
-    _, ref = _valve(tmp_path, "debian", tiny_geometry, 1, DEBIAN)
+    """224 steps of the tiny valve (fluid, leaflets, sticky particles, contraction, respa):
+    LAMMPS 2025 through both routes against Debian's lmp on as many ranks. The plugin does
+    the same operations in the same order in both, and so does LAMMPS around it (neighbour
+    lists, communication, bonds, fix viscous, respa): the states are identical, bit for bit,
+    as 17-digit dumps (measured over 1490 steps too)."""
+    _, ref = _valve(tmp_path, "debian", tiny_geometry, nprocs, DEBIAN)
     for route, (extra, loaded) in ROUTES.items():
         res, new = _valve(tmp_path, f"{route}_np{nprocs}", tiny_geometry, nprocs, NEW, **extra)
         assert loaded in res.stdout
         d = _diff(ref, new)
-        # one rank: the same operations in the same order; two: sums in another order
-        assert max(d.values()) < (1e-13 if nprocs == 1 else 1e-9), (route, nprocs, d)
+        assert max(d.values()) == 0.0, (route, nprocs, d)
 
 
 @pytest.mark.parametrize("loader", ["python", "plugin"])

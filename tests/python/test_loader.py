@@ -4,7 +4,7 @@ import os
 import numpy as np
 import pytest
 
-from analysis.validate import read_dump
+from analysis.dumps import read_dump
 from conftest import ON_DEBIAN_LMP, PEER_LMP, ROOT, run_lmp
 
 DECK = os.path.join(ROOT, "inputs", "validation", "poiseuille.in")

@@ -6,12 +6,11 @@ import os
 import numpy as np
 import pytest
 
-from analysis.validate import read_dump_frames
 from analysis.valve_plots import read_series
-from conftest import ROOT, run_lmp, summary
-
-DECKS = os.path.join(ROOT, "inputs", "validation")
-DECK = os.path.join(ROOT, "inputs", "valve.in")
+from conftest import run_lmp, summary
+from analysis.paths import VALIDATION_DECKS as DECKS
+from analysis.paths import VALVE_DECK as DECK
+from analysis.dumps import read_frames
 
 
 def test_respa_conserves_the_momentum_of_fluid_plus_free_body(plugin_built, tmp_path):
@@ -35,14 +34,14 @@ def test_respa_keeps_the_driven_fluid_out_of_the_body(plugin_built, tmp_path):
 
 
 @pytest.fixture(scope="module")
-def half_cycles(plugin_built, tiny_geometry, tmp_path_factory):
+def half_cycles(plugin_built, tiny_geometry, tiny_scene, tmp_path_factory):
     """The first half of a compressed cycle (period 0.3 s) at Table 1's force, with Verlet and
     with 4 spring sub-steps per step."""
     out = {}
     for respa in (1, 4):
         d = tmp_path_factory.mktemp(f"respa{respa}")
-        run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.15, period=0.3, F=0.064,
-                           respa=respa, out=d, nframes=1))
+        run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.15, period=0.3,
+                           F=tiny_scene.F_table1, respa=respa, out=d, nframes=1))
         out[respa] = (d, read_series(str(d)))
     return out
 
@@ -64,14 +63,15 @@ def test_respa_valve_follows_verlet(half_cycles):
     assert len(a["time"]) == len(b["time"])
 
 
-def test_respa_same_run_on_1_and_2_ranks(plugin_built, tiny_geometry, tmp_path):
+def test_respa_same_run_on_1_and_2_ranks(plugin_built, tiny_geometry, tiny_scene, tmp_path):
     dumps = []
     for nprocs in (1, 2):
         out = tmp_path / f"np{nprocs}"
         out.mkdir()
-        run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.01, period=0.3, F=0.064,
-                           respa=4, out=out, nframes=1, dumpfmt="%.17g"), nprocs=nprocs)
-        dumps.append(read_dump_frames(out / "valve.dump")[-1][2])
+        run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.01, period=0.3,
+                           F=tiny_scene.F_table1, respa=4, out=out, nframes=1, dumpfmt="%.17g"),
+                nprocs=nprocs)
+        dumps.append(read_frames(out / "valve.dump")[-1][2])
     a, b = dumps
     for key in ("x", "y", "vx", "vy"):
         scale = np.max(np.abs(a[key]))
@@ -91,7 +91,7 @@ def test_respa_same_on_1_and_2_ranks_newton_on_and_off(plugin_built, tmp_path, n
         s = summary(run_lmp(str(wrap), dict(g=0, respa=4, dt=4e-6, steps=200, every=200,
                                             out=out), nprocs=nprocs).stdout, "FSI_BOX")
         assert s["momentum_drift"] < 1e-13, s
-        frames = read_dump_frames(out / "fsi_box_g0.dump")
+        frames = read_frames(out / "fsi_box_g0.dump")
         # create_atoms numbers atoms by rank, so the runs are matched by the lattice site
         # each atom starts on
         first, last = frames[0][2], frames[-1][2]

@@ -11,6 +11,7 @@ import pytest
 
 from analysis import sweep, sweep_report
 from conftest import ROOT, mpi_env
+from geometry.scene import load as load_scene
 
 
 def _sweep(args, check=True):
@@ -36,7 +37,7 @@ def test_two_eps_sweep_writes_runs_figures_and_report(tiny_sweep):
     assert "2 to run" in res.stdout and "finished in" in res.stdout
     index = json.load(open(out / "sweep.json"))
     assert [r["eps"] for r in index["runs"]] == [1e-16, 1e-5]
-    dx = json.load(open(geom / "valve.json"))["derived"]["dx"]
+    dx = load_scene(geom).dx
     # the mass scaling of eps: eps_run = eps (dx / 1e-4)^2
     assert index["runs"][1]["eps_run"] == pytest.approx(1e-5 * (dx / 1e-4) ** 2, rel=1e-12)
     for r in index["runs"]:

@@ -5,21 +5,21 @@ import numpy as np
 import pytest
 
 from analysis import valve_plots
-from analysis.validate import read_dump_frames
 from analysis.valve_plots import flow_figures, read_series
-from conftest import ROOT, run_lmp
+from conftest import run_lmp
+from analysis.paths import VALVE_DECK as DECK
+from analysis.dumps import read_frames
+from analysis.lmp import deck_defaults
 
-DECK = os.path.join(ROOT, "inputs", "valve.in")
 
-
-def test_one_compressed_cycle(plugin_built, tiny_geometry, tmp_path):
+def test_one_compressed_cycle(plugin_built, tiny_geometry, tiny_scene, tmp_path):
     """One contraction cycle (period shortened to 0.6 s so the test stays short): valve 2
     opens while section 1 contracts and valve 1 while section 2 does; the net flow runs
     one way; no fluid particle leaves the lumen; the run stays stable. The force is Table 1's
     0.008 N per 1e-4 m of wall (0.064 N per tiny-preset particle), 5 times the calibrated
     default, so the compressed cycle moves the leaflets well beyond the noise."""
     res = run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.6, period=0.6,
-                             out=tmp_path, nframes=6, F=0.064))
+                             out=tmp_path, nframes=6, F=tiny_scene.F_table1))
     assert "VALVE preset=tiny" in res.stdout
     s = read_series(str(tmp_path))
     figs = flow_figures(s, 0.6)
@@ -37,7 +37,7 @@ def test_one_compressed_cycle(plugin_built, tiny_geometry, tmp_path):
     assert figs["backflow_fraction"] < 0.5
     # leaflets never pass through each other: the two tips of a valve stay apart
     assert min(s["gap1"].min(), s["gap2"].min()) > 0.2 * gap0
-    frames = read_dump_frames(tmp_path / "valve.dump")
+    frames = read_frames(tmp_path / "valve.dump")
     assert len(frames) >= 6
     d = frames[-1][2]
     assert np.all(np.isfinite(d["vx"])) and len(d["id"]) == len(frames[0][2]["id"])
@@ -48,8 +48,12 @@ def test_one_compressed_cycle(plugin_built, tiny_geometry, tmp_path):
         assert os.path.getsize(tmp_path / name) > 1000, name
     agg = np.genfromtxt(tmp_path / "valve_agglomerates.csv", delimiter=",", names=True)
     assert len(agg) == len(frames) and agg["mean_size"][0] == 1.0
-    assert np.all(agg["n_sticky"] == np.sum(frames[0][2]["type"] == 2))
+    assert np.all(agg["n_sticky"] == np.sum(frames[0][2]["type"] == tiny_scene.types["sticky"]))
     dt = float(dict(ln.split() for ln in open(tmp_path / "valve_run.txt"))["dt"])
+    # the step the deck took by its rule (its default respa and cfl) is the one Python
+    # computes by the same rule, to the last bit
+    deck = deck_defaults(DECK)
+    assert dt == tiny_scene.step(respa=deck["respa"], cfl=deck["cfl"])["dt"]
     assert agg["time"][-1] == pytest.approx(frames[-1][0] * dt, rel=1e-9)
     summary = dict(ln.strip().split(",") for ln in open(tmp_path / "valve_summary.csv"))
     assert float(summary["net_flow_per_cycle"]) == pytest.approx(figs["net_flow_per_cycle"])
@@ -62,19 +66,19 @@ def test_same_run_on_1_and_2_ranks(plugin_built, tiny_geometry, tmp_path):
         out.mkdir()
         run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.004, period=0.6,
                            out=out, nframes=1), nprocs=nprocs)
-        dumps.append(read_dump_frames(out / "valve.dump")[-1][2])
+        dumps.append(read_frames(out / "valve.dump")[-1][2])
     a, b = dumps
     for key in ("x", "y", "vx", "vy"):
         scale = np.max(np.abs(a[key]))
         assert np.max(np.abs(a[key] - b[key])) < 1e-9 * scale, key
 
 
-def test_dumps_end_at_the_last_step(plugin_built, tiny_geometry, tmp_path):
+def test_dumps_end_at_the_last_step(plugin_built, tiny_geometry, tiny_scene, tmp_path):
     """596 Verlet steps in 3 frames of 199: the frames are 0, 199, 398 and the last step 596 (written
     after the run), in both dumps, so "the agglomerates at the end" are at the end."""
     run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.002, out=tmp_path, nframes=3,
                        respa=1))
     for name in ("valve.dump", "valve_sph.dump"):
-        frames = read_dump_frames(tmp_path / name)
+        frames = read_frames(tmp_path / name)
         assert [f[0] for f in frames] == [0, 199, 398, 596], name
-        assert len(frames[-1][2]["id"]) == 3556
+        assert len(frames[-1][2]["id"]) == tiny_scene.counts["total"]

@@ -1,0 +1,15 @@
+"""Where the checkout's parts are, for every module that runs a deck or reads a scene.
+
+The checkout's Python is three packages: `geometry` (the valve scene: generator, contract,
+loader), `analysis` (this one: the one way to run LAMMPS, `analysis.lmp`; the one reader of
+its text dumps, `analysis.dumps`; validation metrics, figures, the eps sweep, the cluster
+job) and `bench` (benchmarks). Everything runs from the checkout with Debian's Python, no
+install step (`pyproject.toml` holds the metadata and the command-line entry points).
+"""
+import os
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))   # the checkout
+INPUTS = os.path.join(ROOT, "inputs")
+VALVE_DECK = os.path.join(INPUTS, "valve.in")
+VALIDATION_DECKS = os.path.join(INPUTS, "validation")
+BUILD = os.path.join(ROOT, "build")

@@ -1,0 +1,79 @@
+"""The rules that tie a scene's numbers together, each stated once.
+
+**Similarity scalings.** Every length of the scene is physical; only the particle spacing
+dx changes between presets. Masses (rho0 dx^2, per metre of depth) and energies scale with
+(dx / dx_ref)^2, so a particle's kinetic energy keeps its ratio to the 12-6 repulsion Krep
+and to the 4-2 well depth eps, and forces per particle with dx / dx_ref; dx_ref is the
+paper's 1e-4 m (the generator's parameter `dx_ref`). The generator applies them to Krep and
+to the contraction force and writes the factors into the scene (`eps_scale`, `F_table1`)
+for the sweep, the benchmarks and the tests.
+
+**Time step.** Formulas in LAMMPS's syntax over named values (`v_NAME`): the generator
+writes them into valve.params.in, where inputs/valve.in evaluates them with its own -var
+values (cfl, respa, and any override of the scene's Kb_leaf, mass, h, c0), and Python
+evaluates the same text (`Formula.__call__`), so the benchmarks choose their steps by the
+rule the deck uses.
+"""
+import math
+import re
+
+
+def length_scale(dx, dx_ref):
+    """Forces per particle scale with dx / dx_ref."""
+    return dx / dx_ref
+
+
+def energy_scale(dx, dx_ref):
+    """Masses and energies (Krep, eps) per particle scale with (dx / dx_ref)^2."""
+    return length_scale(dx, dx_ref) ** 2
+
+
+class Formula:
+    """A rule as a LAMMPS equal-style formula over v_NAME values, evaluable in Python."""
+
+    def __init__(self, name, text, what):
+        self.name, self.text, self.what = name, text, what
+
+    def names(self):
+        return sorted(set(re.findall(r"\bv_(\w+)", self.text)))
+
+    def __call__(self, **values):
+        missing = set(self.names()) - set(values)
+        if missing:
+            raise KeyError(f"{self.name} = {self.text} needs {sorted(missing)}")
+        expr = re.sub(r"\bv_(\w+)", lambda m: f"({float(values[m.group(1)])!r})", self.text)
+        return float(eval(expr.replace("^", "**"), {"__builtins__": {}}, {"sqrt": math.sqrt}))
+
+
+# 1/omega of the stiffest springs, the leaflets', omega = sqrt(12 K_b / m) ~ the highest
+# lattice frequency: half the Verlet limit 2/omega of a triangular lattice (the leaflets'
+# square lattice with diagonals has omega_max dt ~ 1.15, stable)
+SPRING_STEP = Formula("dt_sp", "1.0/sqrt(12.0*v_Kb_leaf/v_mass)",
+                      "springs' step 1/omega, omega = sqrt(12 Kb_leaf/m) (s)")
+# the acoustic limit: cfl h / c0 (cfl: the deck's -var cfl)
+ACOUSTIC_STEP = Formula("dt_ac", "v_cfl*v_h/v_c0", "acoustic limit cfl h/c0 (s)")
+# the step the deck takes unless told (-var dt): respa spring steps (respa sub-steps of
+# dt_sp each), at most the acoustic limit
+DECK_STEP = Formula("dt_auto",
+                    "(v_dt_ac<v_respa*v_dt_sp)*v_dt_ac+(v_dt_ac>=v_respa*v_dt_sp)*v_respa*v_dt_sp",
+                    "default dt: respa springs' steps, at most the acoustic limit (s)")
+STEP_RULES = (SPRING_STEP, ACOUSTIC_STEP, DECK_STEP)
+
+
+def as_referenced(value):
+    """An equal-style variable's value as another formula sees it through v_NAME: LAMMPS
+    hands it on as its 15-digit text."""
+    return float(f"{value:.15g}")
+
+
+def steps(values, respa, cfl):
+    """dt_sp, dt_ac and the deck's default dt (as LAMMPS computes them, to the last bit) for
+    the scene's values (name -> number or valve.params.in text) at `respa` spring steps per
+    step and acoustic factor `cfl`; dt: the step the deck takes, $(v_dt_auto)."""
+    v = dict(values, respa=respa, cfl=cfl)
+    out = {}
+    for rule in STEP_RULES:
+        out[rule.name] = rule(**v)
+        v[rule.name] = as_referenced(out[rule.name])
+    out["dt"] = v[DECK_STEP.name]
+    return out
