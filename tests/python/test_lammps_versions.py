@@ -43,18 +43,17 @@ ROUTES = {
 }
 
 
-def numeric(s):
-    return {k: v for k, v in s.items() if isinstance(v, float)}
-
-
 @pytest.fixture(scope="module")
 def debian_summaries(tmp_path_factory):
+    """Each deck's summary line from Debian's lmp, on 1 and 2 ranks."""
     out = {}
     for deck, var, tag in CASES:
-        d = tmp_path_factory.mktemp(f"debian_{deck}")
-        res = run_lmp(os.path.join(DECKS, f"{deck}.in"), dict(var, out=d), **DEBIAN)
-        assert deck in NO_PLUGIN or "direct registration" in res.stdout
-        out[deck] = summary(res.stdout, tag)
+        for n in (1, 2):
+            d = tmp_path_factory.mktemp(f"debian_{deck}_np{n}")
+            res = run_lmp(os.path.join(DECKS, f"{deck}.in"), dict(var, out=d), nprocs=n,
+                          **DEBIAN)
+            assert deck in NO_PLUGIN or "direct registration" in res.stdout
+            out[deck, n] = summary(res.stdout, tag)
     return out
 
 
@@ -66,16 +65,15 @@ DECK_RUNS = [pytest.param(c, route, n, id=f"{c[0]}-{route}-np{n}")
 @pytest.mark.parametrize("case,route,nprocs", DECK_RUNS)
 def test_validation_deck_same_in_both_versions(debian_summaries, tmp_path, case, route,
                                                nprocs):
+    """The summary line (errors against the analytic solutions, conservation, crossings) is
+    the same, digit for digit, as Debian's lmp on as many ranks: both versions do the same
+    arithmetic in the same order (the trajectories are bit-identical, see below)."""
     deck, var, tag = case
     extra, loaded = ROUTES[route]
     res = run_lmp(os.path.join(DECKS, f"{deck}.in"), dict(var, out=tmp_path, **extra),
                   nprocs=nprocs, **NEW)
     assert (deck in NO_PLUGIN) or loaded in res.stdout
-    new, ref = numeric(summary(res.stdout, tag)), numeric(debian_summaries[deck])
-    assert new.keys() == ref.keys()
-    # the summaries print 4 to 6 digits: equal, but for one last-digit flip of round-off
-    for k in ref:
-        assert new[k] == pytest.approx(ref[k], rel=2e-4, abs=1e-14), (k, new, ref)
+    assert summary(res.stdout, tag) == debian_summaries[deck, nprocs]
 
 
 def _valve(tmp_path, name, tiny_geometry, nprocs, host, env=None, **var):
