@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Bit-identity check of a change that must not change behaviour: runs, with the checkout ROOT
+# (its generator, decks and build/dmpvalveplugin.so), the tiny valve scene for 0.02 s (1490
+# steps, 17-digit dumps) and every validation deck, into OUT. Compare two checkouts with
+#   git worktree add /tmp/base REV && cmake -S /tmp/base -B /tmp/base/build -DDMP_BUILD_TESTS=OFF \
+#     && cmake --build /tmp/base/build -j
+#   scripts/identity_check.sh /tmp/base /tmp/ident-base
+#   scripts/identity_check.sh "$PWD" /tmp/ident-new
+#   diff /tmp/ident-base/summaries.txt /tmp/ident-new/summaries.txt
+#   for f in valve/valve.dump valve/valve_sph.dump valve/valve_thermo.txt geom/valve.data; do
+#     cmp /tmp/ident-base/$f /tmp/ident-new/$f; done
+set -euo pipefail
+[ $# -eq 2 ] || { echo "usage: $0 ROOT OUT" >&2; exit 2; }
+ROOT=$(cd "$1" && pwd); OUT=$2
+mkdir -p "$OUT"
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1
+G=$OUT/geom; rm -rf "$G"
+(cd "$ROOT" && PYTHONPATH=$ROOT /usr/bin/python3 -m geometry.valve --preset tiny --seed 1 --out "$G" --no-png --quiet)
+mkdir -p "$OUT/valve"
+lmp -in "$ROOT/inputs/valve.in" -var dmp_root "$ROOT" -var geom "$G" -var preset tiny -var time 0.02 \
+    -var period 0.6 -var nframes 4 -var dumpfmt %.17g -var out "$OUT/valve" -log none >"$OUT/valve.log" 2>&1
+grep "^VALVE" "$OUT/valve.log" >"$OUT/summaries.txt"
+for d in "poiseuille -var res 20" "couette -var res 20" "hydrostatic -var res 20" "periodic_box" \
+         "fsi_couette -var res 20" "lsm_cantilever" "fsi_box -var g 0"; do
+  set -- $d; deck=$1; shift
+  mkdir -p "$OUT/$deck"
+  lmp -in "$ROOT/inputs/validation/$deck.in" -var dmp_root "$ROOT" -var out "$OUT/$deck" "$@" -log none 2>&1 \
+    | grep -E "^[A-Z_]+ " | tail -1 >>"$OUT/summaries.txt"
+done
+cat "$OUT/summaries.txt"
