@@ -13,3 +13,9 @@ INPUTS = os.path.join(ROOT, "inputs")
 VALVE_DECK = os.path.join(INPUTS, "valve.in")
 VALIDATION_DECKS = os.path.join(INPUTS, "validation")
 BUILD = os.path.join(ROOT, "build")
+# outside the checkout: the cache of scripts/setup.sh, bench/build_peer.sh and
+# scripts/build_lammps_2025.sh (DMPVALVE_CACHE overrides, as there)
+CACHE = os.environ.get("DMPVALVE_CACHE", os.path.expanduser("~/.cache/dmpvalve"))
+PEER_LMP = os.path.join(CACHE, "lammps-peer", "lmp")             # LAMMPS 2021 + SPH, PLUGIN
+LMP_2025 = os.path.join(CACHE, "lammps-2025-build", "lmp")       # LAMMPS 4 Feb 2025
+BUILD_2025 = os.path.join(ROOT, "build-2025")                    # the plugin built for it

@@ -31,13 +31,12 @@ import statistics
 import subprocess
 import time
 
-from analysis.paths import BUILD, ROOT
+from analysis.paths import BUILD, PEER_LMP, ROOT
 from analysis import lmp
 
 THROUGHPUT_DECK = "bench/poiseuille_throughput.in"
 VALIDATION_DECK = "inputs/validation/poiseuille.in"
-DEFAULT_PEER = os.path.join(os.environ.get("DMPVALVE_CACHE", os.path.expanduser("~/.cache/dmpvalve")),
-                            "lammps-peer", "lmp")
+DEFAULT_PEER = PEER_LMP
 SECTIONS = ("Pair", "Neigh", "Comm", "Output", "Modify", "Other")
 # Morris's case of the validation deck
 MORRIS = dict(L=1e-3, nu=1e-6, F=1e-4)

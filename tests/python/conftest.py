@@ -7,7 +7,7 @@ import shutil
 
 import pytest
 
-from analysis.paths import ROOT
+from analysis.paths import BUILD_2025, ROOT
 from analysis import lmp as driver
 from geometry import scene as scenes
 
@@ -16,11 +16,8 @@ from geometry import scene as scenes
 # plugin built against it, build-2025/); analysis.lmp reads the same variables
 PLUGIN = os.environ.get("DMPVALVE_PLUGIN", driver.DEFAULT_PLUGIN)
 LMP = driver.default_lmp()
-CACHE = os.environ.get("DMPVALVE_CACHE", os.path.expanduser("~/.cache/dmpvalve"))
-PEER_LMP = os.path.join(CACHE, "lammps-peer", "lmp")
-# the second host LAMMPS (scripts/build_lammps_2025.sh) and the plugin built for it
-LMP_2025 = os.path.join(CACHE, "lammps-2025-build", "lmp")
-PLUGIN_2025 = os.path.join(ROOT, "build-2025", "dmpvalveplugin.so")
+# the plugin built for the second host LAMMPS (analysis.paths.LMP_2025)
+PLUGIN_2025 = os.path.join(BUILD_2025, "dmpvalveplugin.so")
 # True when the suite runs against the default hosts (Debian's lmp, build/)
 ON_DEBIAN_LMP = "DMPVALVE_LMP" not in os.environ
 
