@@ -14,7 +14,7 @@ export OMPI_ALLOW_RUN_AS_ROOT := 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export OMP_NUM_THREADS := 1
 
-.PHONY: all setup build peer host-2025 build-2025 lint test test-unit test-python test-2025 test-unit-2025 test-python-2025 run run-quick sweep validation bench bench-valve clean format format-check
+.PHONY: all setup build peer host-2025 build-2025 lint test test-unit test-python test-2025 test-unit-2025 test-python-2025 run run-quick sweep validation bench bench-valve convergence clean format format-check
 
 all: build
 
@@ -120,6 +120,13 @@ bench: build peer
 bench-valve: build
 	$(PY) -m bench.valve_speed_error --out $(RESULTS)/bench-valve
 	$(PY) -m bench.valve_scaling --out $(RESULTS)/bench-scaling
+
+# the valve's convergence with dx (doc/scaling.md): tiny, small, medium over the first
+# contraction half-cycle on 2 ranks each (~1 h); CONVERGENCE_ARGS="--presets tiny small medium
+# paper --limit paper=0.3" adds the paper preset's first 0.3 s
+CONVERGENCE_ARGS ?=
+convergence: build
+	$(PY) -m bench.valve_convergence --out $(RESULTS)/convergence $(CONVERGENCE_ARGS)
 
 # the C++ style (.clang-format: LAMMPS's); format-check fails on any file format would change.
 # Pinned to Debian bookworm's clang-format 14 (scripts/setup.sh): versions format differently

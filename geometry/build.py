@@ -204,6 +204,27 @@ def rest_lengths(lay):
     return {B_FLEX: dx, B_FLEX_DIAG: math.sqrt(2) * dx, B_LEAF: a, B_LEAF_DIAG: math.sqrt(2) * a}
 
 
+def solid_parameters(p, lay=None):
+    """The LSM bodies' constants at the scene's dx by the similarity rules (geometry/rules.py):
+    spring K, particle mass and density, damping; with the paper-resolution reference
+    (dx_ref) they are scaled from and the free lengths both are taken over."""
+    lay = lay or layout(p)
+    ref = layout(dict(p, dx=p["dx_ref"]))
+    dx, dx_ref = lay["dx"], p["dx_ref"]
+    m_s = rules.solid_mass(p["m_solid_ref"], dx, dx_ref)
+    s_leaf = rules.bending_stiffness_scale(lay["a_leaf"], ref["a_leaf"], lay["leaf_free"],
+                                           ref["leaf_free"])
+    s_flex = rules.bending_stiffness_scale(dx, dx_ref, lay["flex_free"], ref["flex_free"])
+    g = rules.damping_scale(dx, dx_ref)
+    return {"Kb_leaf": p["Kb_leaf"] * s_leaf, "Kb_flex": p["Kb_flex"] * s_flex,
+            "Kb_leaf_scale": s_leaf, "Kb_flex_scale": s_flex,
+            "mass_solid": m_s, "rho_solid": m_s / dx ** 2,
+            "gamma_leaf": p["gamma_leaf"] * g, "gamma_flex": p["gamma_flex"] * g,
+            "leaf_free": lay["leaf_free"], "flex_free": lay["flex_free"],
+            "leaf_free_ref": ref["leaf_free"], "flex_free_ref": ref["flex_free"],
+            "a_leaf_ref": ref["a_leaf"]}
+
+
 def derived(sc):
     """Physical constants scaled to dx, positions and IDs that the deck needs, and the
     scalings and limits the analysis and the benchmarks take from the scene."""
@@ -214,11 +235,14 @@ def derived(sc):
     lf = sc.leaflets
     r0 = rest_lengths(lay)
     mass = p["rho0"] * dx ** 2
+    sol = solid_parameters(p, lay)
     return {
         "dx": dx, "h": p["h_over_dx"] * dx, "rho0": p["rho0"], "c0": p["c0"], "mu": p["mu"],
         "mass": mass, "rstar": dx, "Krep": p["Krep_ref"] * rules.energy_scale(dx, p["dx_ref"]),
-        "Kb_flex": p["Kb_flex"], "Kb_leaf": p["Kb_leaf"],
-        "gamma_flex": p["gamma_flex"], "gamma_leaf": p["gamma_leaf"],
+        "Kb_flex": sol["Kb_flex"], "Kb_leaf": sol["Kb_leaf"],
+        "gamma_flex": sol["gamma_flex"], "gamma_leaf": sol["gamma_leaf"],
+        "mass_solid": sol["mass_solid"], "rho_solid": sol["rho_solid"],
+        "Kb_flex_scale": sol["Kb_flex_scale"], "Kb_leaf_scale": sol["Kb_leaf_scale"],
         "F_contract": p["F_calib"] * p["F_ref"] * s, "period": p["period"], "yaxis": p["yaxis"],
         "Lx": lay["Lx"], "D": lay["D"], "xvalve1": lay["xtip"][0], "xvalve2": lay["xtip"][1],
         "xflow": lay["XF"][0] + lay["Lf"] / 2,
@@ -231,7 +255,7 @@ def derived(sc):
         # solid-solid contact at the lattice spacing: the bodies start unstressed
         "rstar_fsi": p["fsi_reach"] * dx / 2 ** (1.0 / 6.0), "rstar_contact": dx / 2 ** (1.0 / 6.0),
         "eps_scale": rules.energy_scale(dx, p["dx_ref"]), "F_table1": p["F_ref"] * s,
-        "dt_sp": rules.SPRING_STEP(Kb_leaf=p["Kb_leaf"], mass=mass),
+        "dt_sp": rules.SPRING_STEP(Kb_leaf=sol["Kb_leaf"], mass_solid=sol["mass_solid"]),
         "nfluid": c["fluid"], "nsticky": c["sticky"], "nfixed": c["fixed"],
         "nflex": c["flexible"], "nleaf": c["leaflet"], "nanchor": c["anchor"],
         "natoms": sc.natoms, "nbonds": int(len(sc.bonds)),

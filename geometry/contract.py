@@ -7,10 +7,12 @@ and into valve.json (`contract`), from which the analysis takes them through
 `geometry.scene.load()`. Nothing else states them.
 """
 
-FORMAT = 2      # of the scene folder; geometry.scene.load() and inputs/valve.in check it
+FORMAT = 3      # of the scene folder; geometry.scene.load() and inputs/valve.in check it
 
 # atom types (valve.data's Atoms and Masses): name -> number, and what each is
 T_FLUID, T_STICKY, T_FIXED, T_FLEX, T_LEAF, T_ANCHOR = 1, 2, 3, 4, 5, 6
+# the LSM bodies' types: their particles carry the solid mass (geometry.rules.solid_mass)
+LSM_TYPES = (T_FLEX, T_LEAF, T_ANCHOR)
 TYPES = {"fluid": T_FLUID, "sticky": T_STICKY, "fixed": T_FIXED, "flexible": T_FLEX,
          "leaflet": T_LEAF, "anchor": T_ANCHOR}
 TYPE_NAMES = {T_FLUID: "fluid", T_STICKY: "sticky fluid", T_FIXED: "fixed wall",

@@ -3,13 +3,19 @@ their checks and the layout derived from them."""
 import math
 import time
 
-PRESETS = {"paper": 1.0e-4, "small": 4.0e-4, "tiny": 8.0e-4}
+from geometry import rules
+
+PRESETS = {"paper": 1.0e-4, "medium": 2.0e-4, "small": 4.0e-4, "tiny": 8.0e-4}
 
 # Table 1 of the paper (dx = 1e-4 m): the counts the paper preset is designed to match.
 TABLE1 = {"total": 168676, "fluid": 141030, "sticky": 15520, "fixed": 4972,
           "flexible": 5750, "leaflet": 1404, "per_leaflet": 351}
 
 SHAPE_DEFAULTS = {
+    # D and tip_gap are the paper preset's distances between particle centres; at another dx
+    # the generator keeps the distances between the solids' surfaces (centre - dx/2), which
+    # the fluid sees: centres D + (dx - dx_ref) and tip_gap + (dx - dx_ref) apart
+    # (geometry.rules, doc/scaling.md)
     "D": 8.7e-3,               # lumen diameter: distance between the inner wall layers
     "valve_length": 41.6e-3,   # x length of each fixed-wall (valve) region
     "flex_length": 48.0e-3,    # x length of each flexible section
@@ -36,13 +42,16 @@ PHYSICS_DEFAULTS = {
     "h_over_dx": 2.5,      # SPH support radius h = 2.5 dx (Table 1: 2.5e-4 at dx 1e-4)
     "Krep_ref": 1.0e-4,    # J, 12-6 repulsion constant at dx_ref
     "F_ref": 0.008,        # N, contraction force per particle at dx_ref (Table 1)
-    "F_calib": 0.2,        # F_contract = F_calib F_ref dx/dx_ref: our scene reaches the
-                           # paper's vmax ~0.04 m/s at F/5 (doc/valve.md, "Calibration of F")
+    "F_calib": 0.2,        # F_contract = F_calib F_ref dx/dx_ref (doc/valve.md, "Calibration of F")
     "dx_ref": 1.0e-4,      # the paper's particle spacing
+    # the solids' constants at dx_ref (Table 1); the scene at dx scales them by the similarity
+    # rules of geometry/rules.py (bending stiffness, mass and damping per length kept)
     "Kb_flex": 1.0e5,      # LAMMPS harmonic K (E = K (r - r0)^2), flexible wall
     "Kb_leaf": 5.0e6,      # LAMMPS harmonic K, leaflets
-    "gamma_flex": 1.0,     # kg/s, fix viscous, flexible wall
-    "gamma_leaf": 0.1,     # kg/s, fix viscous, leaflets
+    "gamma_flex": 1.0,     # kg/s per particle, fix viscous, flexible wall
+    "gamma_leaf": 0.1,     # kg/s per particle, fix viscous, leaflets
+    "m_solid_ref": 2.0e-5,  # kg per metre, Table 1 "Mass of each particle (Solid)": the LSM
+                           # particles' (the fluid's is rho0 dx^2 = 1.056e-5 kg)
     "period": 3.0,         # s, one contraction cycle (5 cycles in 15 s)
     "yaxis": 0.0,          # y of the axis
 }
@@ -50,7 +59,7 @@ PHYSICS_DEFAULTS = {
 N_FIXED_LAYERS, N_FLEX_LAYERS, N_LEAF_LAYERS = 3, 3, 2
 N_ANCHOR_COLS = 2          # anchored columns at a leaflet base / at each flexible-section end
 BASE_CLEARANCE = 2.0       # leaflet base (lumen side) sits this many dx inside the wall line
-MIN_TIP_GAP = 1.0          # tips closer than this many dx: overlapping leaflets
+MIN_SEAL_GAP = 2.0         # rest gap between the tips' centres, at least this many dx
 MIN_DIST = 0.5             # no two particles closer than this many dx
 
 
@@ -100,7 +109,7 @@ def layout(p):
                   "near_band", "rho0", "c0", "h_over_dx", "dx_ref", "period", "fluid_clearance",
                   "fsi_reach"])
     _positive(p, ["anchor_offset", "sinus_depth", "ymargin", "mu", "Krep_ref", "F_ref", "F_calib",
-                  "Kb_flex", "Kb_leaf", "gamma_flex", "gamma_leaf"], allow_zero=True)
+                  "m_solid_ref", "Kb_flex", "Kb_leaf", "gamma_flex", "gamma_leaf"], allow_zero=True)
     dx = float(p["dx"])
     sf = p["sticky_fraction"]
     if not (isinstance(sf, (int, float)) and 0.0 <= sf < 1.0):
@@ -127,7 +136,9 @@ def layout(p):
                             f"a flexible section needs at least {2 * N_ANCHOR_COLS + 2} columns "
                             f"(2 anchored at each end), it has {nf} at dx = {dx:g}",
                             f"make flex_length >= {(2 * N_ANCHOR_COLS + 2) * dx:g} m or dx smaller")
-    D, S, Ls, a0 = p["D"], p["sinus_depth"], p["sinus_length"], p["anchor_offset"]
+    # the solids' surfaces kept where the paper preset has them: centres dx - dx_ref farther
+    surf = rules.surface_offset(dx, p["dx_ref"])
+    D, S, Ls, a0 = p["D"] + surf, p["sinus_depth"], p["sinus_length"], p["anchor_offset"]
     if a0 < 2 * dx:
         raise GeometryError("anchor_offset", a0, "the leaflet base would touch the flexible "
                             "section before the valve region", f"make anchor_offset >= {2 * dx:g} m")
@@ -137,21 +148,26 @@ def layout(p):
                             f"2 dx before the flexible section)",
                             f"make anchor_offset + sinus_length <= valve_length - 2 dx = "
                             f"{Lv - 2 * dx:g} m")
-    g = p["tip_gap"]
-    if not (isinstance(g, (int, float)) and math.isfinite(g)) or g <= 0:
-        raise GeometryError("tip_gap", g, "the leaflet tips cross the axis",
+    g0 = p["tip_gap"]
+    if not (isinstance(g0, (int, float)) and math.isfinite(g0)) or g0 <= 0:
+        raise GeometryError("tip_gap", g0, "the leaflet tips cross the axis",
                             "give a positive gap between the two tips of a valve, e.g. 1e-3 m")
-    if g < MIN_TIP_GAP * dx:
-        raise GeometryError("tip_gap", g, f"the leaflet tips overlap each other (gap < "
-                            f"{MIN_TIP_GAP:g} dx = {MIN_TIP_GAP * dx:g} m)",
-                            f"make tip_gap >= {MIN_TIP_GAP * dx:g} m or dx smaller")
+    g = g0 + surf
+    # a valve seals when its tips close to contact (1 dx): at rest they must be farther apart
+    # than that by a margin, or the valve is shut before it moves (doc/scaling.md)
+    if g < MIN_SEAL_GAP * dx:
+        raise GeometryError("tip_gap", g0, f"the leaflet tips start {g:g} m apart at dx = {dx:g}"
+                            f", less than {MIN_SEAL_GAP:g} dx: the tips' contact (at 1 dx) leaves "
+                            f"the valve no room to close",
+                            f"make tip_gap >= {MIN_SEAL_GAP * dx - surf:g} m or dx smaller")
     y_base = D / 2 - BASE_CLEARANCE * dx
     drop = y_base - g / 2
     if drop <= 0:
-        raise GeometryError("D", D, f"no room for the leaflets: the base ({BASE_CLEARANCE:g} dx "
-                            f"inside the wall) is not above the tip (tip_gap/2 = {g / 2:g} m)",
+        raise GeometryError("D", p["D"], f"no room for the leaflets: the base ({BASE_CLEARANCE:g} dx "
+                            f"inside the wall) is not above the tip (the tips' centres {g:g} m "
+                            f"apart at dx = {dx:g})",
                             f"make D > tip_gap + {2 * BASE_CLEARANCE:g} dx = "
-                            f"{g + 2 * BASE_CLEARANCE * dx:g} m")
+                            f"{g0 + 2 * BASE_CLEARANCE * dx:g} m")
     L = p["leaflet_length"]
     if L <= drop * 1.0001:
         raise GeometryError("leaflet_length", L, f"too short to reach from the wall to the "
@@ -176,13 +192,27 @@ def layout(p):
                             "a valve do not meet at the axis (the polygon would split)",
                             f"make near_band > {g / 2 / (sin_t / cos_t + 1 / cos_t):g} m")
 
+    # the flexible strips' inner layer on the fluid lattice ((j + 1/2) dx), nearest to D/2: the
+    # moving wall then starts 1 dx from the outermost fluid row, in contact as the paper
+    # preset's (where D/2 is on that lattice); off it, the wall would first travel up to
+    # 0.9 dx freely and then hit the fluid all at once (doc/scaling.md, "Surfaces")
+    y_flex = (math.floor(D / (2 * dx)) + 0.5) * dx
+    if abs(y_flex - D / 2) > 0.5 * dx * (1 + 1e-9):
+        y_flex = (math.ceil(D / (2 * dx)) - 0.5) * dx
     Lx = 2 * (nv + nf) * dx
     X0 = [0.0, (nv + nf) * dx]                      # start of valve region k (k = 0, 1)
-    lay = dict(dx=dx, nv=nv, nf=nf, Lv=Lv, Lf=Lf, Lx=Lx, D=D, S=S, Ls=Ls, X0=X0,
+    lay = dict(dx=dx, nv=nv, nf=nf, Lv=Lv, Lf=Lf, Lx=Lx, D=D, S=S, Ls=Ls, X0=X0, surf=surf,
+               y_flex=y_flex,
                xs=[x + a0 for x in X0],      # sinus start = leaflet base
                XF=[x + Lv for x in X0],      # start of flexible section k+1
                y_base=y_base, sin_t=sin_t, cos_t=cos_t, theta_deg=math.degrees(math.asin(sin_t)),
                ncol=ncol, a_leaf=a_leaf, L=L, gap=g,
+               # free (bending) lengths: last anchored column -> the tip particles' outer
+               # surface (half a spacing beyond their centres: the tip column carries a whole
+               # particle's load and mass, a continuum beam's end half of it), and between
+               # the last anchored columns of a flexible strip (doc/scaling.md)
+               leaf_free=(ncol - N_ANCHOR_COLS + 0.5) * a_leaf,
+               flex_free=(nf - 2 * N_ANCHOR_COLS + 1) * dx,
                xtip=[x + tip_dx for x in X0], band=band,
                ymax_lumen=D / 2 + S,
                ywall_out=D / 2 + S + (N_FIXED_LAYERS - 1) * dx)

@@ -1,12 +1,33 @@
 """The rules that tie a scene's numbers together, each stated once.
 
 **Similarity scalings.** Every length of the scene is physical; only the particle spacing
-dx changes between presets. Masses (rho0 dx^2, per metre of depth) and energies scale with
+dx changes between presets. Fluid masses (rho0 dx^2, per metre of depth) and energies scale with
 (dx / dx_ref)^2, so a particle's kinetic energy keeps its ratio to the 12-6 repulsion Krep
 and to the 4-2 well depth eps, and forces per particle with dx / dx_ref; dx_ref is the
 paper's 1e-4 m (the generator's parameter `dx_ref`). The generator applies them to Krep and
 to the contraction force and writes the factors into the scene (`eps_scale`, `F_table1`)
 for the sweep, the benchmarks and the tests.
+
+**Solids (doc/scaling.md).** The leaflets (2 layers) and the flexible walls (3 layers) keep
+their layer counts, so their thickness grows with the lattice spacing a ~ dx. A beam of
+axial springs k = 2K at spacing a bends with stiffness (per metre of depth) D = K a^3
+(2 layers) or 4.5 K a^3 (3 layers: 4 from the axial springs, 0.5 from the diagonals): to
+keep the paper's D, K scales with (a_ref / a)^3. The anchored columns take a lattice spacing
+of the free length at each clamp, and a leaflet's free length reaches to its tip particles'
+outer surface, a/2 beyond their centres, so the free length Lfree of a body depends a little
+on dx; the deflection under a load per length
+(q Lfree^4 / D) and the bending frequencies (sqrt(D / (mu Lfree^4))) are both kept when D
+scales with (Lfree / Lfree_ref)^4 too. The mass per length mu of a body is kept by a solid
+particle mass m_ref dx / dx_ref (Table 1's m_ref = 2e-5 kg; the fluid's is rho0 dx^2, which
+grows as dx^2), and the damping per length of
+fix viscous by gamma ~ dx; the solid's density in the SPH state is its mass over dx^2, so
+that the no-slip coupling's volume m/rho stays dx^2. The stretching stiffness per length
+(~ K a) cannot be kept with the bending one at a fixed layer count: it is lower by
+(dx_ref / dx)^2 at coarse dx (doc/scaling.md says what that costs).
+
+**Surfaces.** A solid particle stands for a square of side dx: the lumen and the leaflet
+tips' rest gap are kept between surfaces, so their centres lie dx - dx_ref farther apart at
+dx than at the paper's dx_ref (surface_offset).
 
 **Time step.** Formulas in LAMMPS's syntax over named values (`v_NAME`): the generator
 writes them into valve.params.in, where inputs/valve.in evaluates them with its own -var
@@ -26,6 +47,29 @@ def length_scale(dx, dx_ref):
 def energy_scale(dx, dx_ref):
     """Masses and energies (Krep, eps) per particle scale with (dx / dx_ref)^2."""
     return length_scale(dx, dx_ref) ** 2
+
+
+def bending_stiffness_scale(a, a_ref, free, free_ref):
+    """K(dx) / K_ref of a body on a lattice of spacing a (a_ref at the paper's dx) whose free
+    length is `free` (free_ref): keeps D / Lfree^4 with D ~ K a^3."""
+    return (a_ref / a) ** 3 * (free / free_ref) ** 4
+
+
+def solid_mass(m_ref, dx, dx_ref):
+    """Mass of a solid particle at dx: the paper's (m_ref at dx_ref) mass per length of a
+    body at any dx."""
+    return m_ref * dx / dx_ref
+
+
+def damping_scale(dx, dx_ref):
+    """fix viscous gamma(dx) / gamma_ref: the paper's damping per length of a body."""
+    return dx / dx_ref
+
+
+def surface_offset(dx, dx_ref):
+    """How much farther apart two solids' particle centres lie at dx than at dx_ref when
+    their surfaces (dx/2 beyond the centres) stay where they are."""
+    return dx - dx_ref
 
 
 class Formula:
@@ -48,8 +92,8 @@ class Formula:
 # 1/omega of the stiffest springs, the leaflets', omega = sqrt(12 K_b / m) ~ the highest
 # lattice frequency: half the Verlet limit 2/omega of a triangular lattice (the leaflets'
 # square lattice with diagonals has omega_max dt ~ 1.15, stable)
-SPRING_STEP = Formula("dt_sp", "1.0/sqrt(12.0*v_Kb_leaf/v_mass)",
-                      "springs' step 1/omega, omega = sqrt(12 Kb_leaf/m) (s)")
+SPRING_STEP = Formula("dt_sp", "1.0/sqrt(12.0*v_Kb_leaf/v_mass_solid)",
+                      "springs' step 1/omega, omega = sqrt(12 Kb_leaf/m_solid) (s)")
 # the acoustic limit: cfl h / c0 (cfl: the deck's -var cfl)
 ACOUSTIC_STEP = Formula("dt_ac", "v_cfl*v_h/v_c0", "acoustic limit cfl h/c0 (s)")
 # the step the deck takes unless told (-var dt): respa spring steps (respa sub-steps of

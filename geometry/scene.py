@@ -160,8 +160,8 @@ class Scene:
     def step(self, respa, cfl, **override):
         """dt_sp (springs' step), dt_ac (acoustic limit) and dt (the deck's default step) at
         `respa` spring steps per step and acoustic factor `cfl`, with the scene's Kb_leaf,
-        mass, h and c0 unless `override` gives them (as -var would)."""
-        values = {k: self.variables[k][1] for k in ("Kb_leaf", "mass", "h", "c0")}
+        mass_solid, h and c0 unless `override` gives them (as -var would)."""
+        values = {k: self.variables[k][1] for k in ("Kb_leaf", "mass_solid", "h", "c0")}
         values.update({k: v for k, v in override.items() if v is not None})
         return rules.steps(values, respa, cfl)
 

@@ -57,12 +57,13 @@ def fixed_wall(k, lay):
 
 
 def flex_strip(k, lay):
-    """Upper strip of flexible section k+1 on the global grid: (x, y, is_anchor, i, j)."""
+    """Upper strip of flexible section k+1 on the global grid, its inner layer at y_flex (on the
+    fluid lattice, within dx/2 of D/2): (x, y, is_anchor)."""
     dx, nf = lay["dx"], lay["nf"]
     i, j = np.meshgrid(np.arange(nf), np.arange(N_FLEX_LAYERS), indexing="ij")
     i, j = i.ravel(), j.ravel()
     x = lay["XF"][k] + (i + 0.5) * dx
-    y = lay["D"] / 2 + j * dx
+    y = lay["y_flex"] + j * dx
     anchor = (i < N_ANCHOR_COLS) | (i >= nf - N_ANCHOR_COLS)
     return x, y, anchor
 

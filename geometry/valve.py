@@ -36,12 +36,12 @@ from geometry.writers import write_outputs
 
 OVERRIDES = list(SHAPE_DEFAULTS) + list(SCENE_DEFAULTS)
 HELP = {
-    "D": "lumen diameter between the inner wall layers (m)",
+    "D": "lumen diameter between the inner wall layers at dx_ref; kept between surfaces (m)",
     "valve_length": "x length of each fixed-wall valve region (m)",
     "flex_length": "x length of each flexible section (m)",
     "anchor_offset": "valve region start -> leaflet base and sinus start (m)",
     "leaflet_length": "leaflet base -> tip along its lumen-side layer (m)",
-    "tip_gap": "distance between the two lumen-side tips of a valve (m)",
+    "tip_gap": "distance between the two lumen-side tips of a valve at dx_ref; kept between surfaces (m)",
     "sinus_length": "x length of the sinus bulge (m)",
     "sinus_depth": "outward bulge of each wall at the sinus centre (m)",
     "near_band": "width of the near-leaflet band of the analysis region (m)",
@@ -59,8 +59,9 @@ def parse_args(argv):
                     "valve.params.in, valve.json and valve.png into --out. Lengths in metres; give "
                     "negative values as --name=-1e-3.")
     ap.add_argument("--preset", choices=list(PRESETS), default="small",
-                    help="paper (dx 1e-4 m, Table 1 counts, ~169k particles), small (dx 4e-4, "
-                         "~12k), tiny (dx 8e-4, ~3.6k, for tests); default small")
+                    help="paper (dx 1e-4 m, Table 1 counts, ~169k particles), medium (dx 2e-4, "
+                         "~44k), small (dx 4e-4, ~12k), tiny (dx 8e-4, ~3.6k, for tests); "
+                         "default small")
     ap.add_argument("--out", default=None,
                     help="output folder (default build/valve/PRESET-sSEED, the deck's)")
     ap.add_argument("--seed", type=int, default=1, help="seed of the sticky-particle draw")

@@ -19,13 +19,15 @@ PARAM_VARS = [
     ("rho0", "equal", "reference density (kg/m^3)"),
     ("c0", "index", "virtual sound speed (m/s)"),
     ("mu", "index", "dynamic viscosity (Pa s)"),
-    ("mass", "equal", "mass per particle, every type: rho0 dx^2 (kg per metre of depth)"),
+    ("mass", "equal", "mass of a fluid and fixed-wall particle: rho0 dx^2 (kg per metre of depth)"),
+    ("mass_solid", "equal", "mass of an LSM particle: 2e-5 kg * dx/dx_ref, Table 1's mass per length (kg per metre)"),
+    ("rho_solid", "equal", "SPH-state density of an LSM particle: mass_solid/dx^2 (kg/m^3)"),
     ("rstar", "index", "r* of the 12-6 wall repulsion = dx (m)"),
     ("Krep", "index", "12-6 repulsion constant: 1e-4 J * (dx/1e-4)^2 (J per metre)"),
-    ("Kb_flex", "index", "flexible wall bond K, LAMMPS harmonic E = K (r-r0)^2 (J/m^2 per m)"),
-    ("Kb_leaf", "index", "leaflet bond K, LAMMPS harmonic E = K (r-r0)^2 (J/m^2 per m)"),
-    ("gamma_flex", "index", "fix viscous damping of the flexible wall (kg/s)"),
-    ("gamma_leaf", "index", "fix viscous damping of the leaflets (kg/s)"),
+    ("Kb_flex", "index", "flexible wall bond K, E = K (r-r0)^2: 1e5 * Kb_flex_scale, the paper's bending stiffness (J/m^2 per m)"),
+    ("Kb_leaf", "index", "leaflet bond K, E = K (r-r0)^2: 5e6 * Kb_leaf_scale, the paper's bending stiffness (J/m^2 per m)"),
+    ("gamma_flex", "index", "fix viscous damping of the flexible wall: 1 kg/s * dx/dx_ref (kg/s)"),
+    ("gamma_leaf", "index", "fix viscous damping of the leaflets: 0.1 kg/s * dx/dx_ref (kg/s)"),
     ("F_contract", "index", "contraction force per particle: F_calib 0.008 N * dx/1e-4 (N per metre)"),
     ("period", "index", "contraction cycle (s): section 1 first half, section 2 second"),
     ("yaxis", "equal", "y of the channel axis (m)"),
@@ -59,8 +61,10 @@ PARAM_VARS += [
     ("rstar_contact", "equal", "r* of the solid-solid contact repulsion: cutoff at dx (m)"),
     ("eps_scale", "equal", "similarity scaling of energies (eps, Krep): (dx/dx_ref)^2"),
     ("F_table1", "equal", "Table 1's contraction force per particle: F_ref dx/dx_ref (N per metre)"),
+    ("Kb_flex_scale", "equal", "Kb_flex / Table 1's: (dx_ref/dx)^3 (Lfree/Lfree_ref)^4 (geometry/rules.py)"),
+    ("Kb_leaf_scale", "equal", "Kb_leaf / Table 1's: (a_ref/a)^3 (Lfree/Lfree_ref)^4 (geometry/rules.py)"),
 ]
-EXACT = {"rstar_fsi", "rstar_contact", "eps_scale", "F_table1"}
+EXACT = {"rstar_fsi", "rstar_contact", "eps_scale", "F_table1", "Kb_flex_scale", "Kb_leaf_scale"}
 
 
 def _g(v):
@@ -70,7 +74,7 @@ def _g(v):
 def write_data(sc, path):
     lay, dx = sc.lay, sc.lay["dx"]
     p = sc.params
-    mass = p["rho0"] * dx ** 2
+    d = derived(sc)
     n, nb = sc.natoms, len(sc.bonds)
     ids = np.arange(1, n + 1)
     with open(path, "w") as f:
@@ -80,7 +84,8 @@ def write_data(sc, path):
         f.write(f"0 {_g(lay['Lx'])} xlo xhi\n{_g(-lay['ybox'])} {_g(lay['ybox'])} ylo yhi\n"
                 f"{_g(-0.5 * dx)} {_g(0.5 * dx)} zlo zhi\n\nMasses\n\n")
         for t, name in TYPE_NAMES.items():
-            f.write(f"{t} {_g(mass)} # {name}\n")
+            m = d["mass_solid"] if t in contract.LSM_TYPES else d["mass"]
+            f.write(f"{t} {_g(m)} # {name}\n")
         f.write("\nAtoms # bond\n\n")
         np.savetxt(f, np.column_stack([ids, sc.mol, sc.type, sc.x, sc.y, np.zeros(n)]),
                    fmt=["%d", "%d", "%d", "%.12g", "%.12g", "%d"])
@@ -90,6 +95,7 @@ def write_data(sc, path):
         f.write("\ndmp_sph_state\n\n")
         state = np.zeros((n, 6))
         state[:, 0], state[:, 1] = ids, p["rho0"]
+        state[np.isin(sc.type, contract.LSM_TYPES), 1] = d["rho_solid"]
         np.savetxt(f, state, fmt=["%d", "%.12g", "%d", "%d", "%d", "%d"])
 
 
@@ -140,6 +146,7 @@ def metadata(sc):
         "derived": derived(sc),
         "layout": {k: lay[k] for k in ("dx", "Lx", "Lv", "Lf", "D", "S", "Ls", "X0", "XF", "xs",
                                        "xtip", "y_base", "theta_deg", "ncol", "a_leaf", "gap",
+                                       "surf", "leaf_free", "flex_free",
                                        "ymax_lumen", "ywall_out", "ybox", "band")},
         "counts": c,
         "table1": table if sc.params["dx"] == PRESETS["paper"] else None,

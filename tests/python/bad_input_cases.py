@@ -171,10 +171,10 @@ CASES = [
          add=CONTRACT[:3] + [CONTRACT[3] + " waveform sine"]),
     # --- the valve deck and its files ----------------------------------------------------------
     case("valve-dt-springs", "valve deck with dt 2x the springs' stability limit",
-         "above the stability limit 2/omega", valve={"dt": "1.3425e-5", "respa": "1"}),
+         "above the stability limit 2/omega", valve={"dt": "1.53e-4", "respa": "1"}),
     case("valve-respa-dt", "valve deck with sub-steps dt/respa 3x the springs' limit",
-         "(dt = 4e-5, respa = 4) is above the stability limit 2/omega",
-         valve={"dt": "4e-5", "respa": "4"}),
+         "(dt = 9.2e-4, respa = 4) is above the stability limit 2/omega",
+         valve={"dt": "9.2e-4", "respa": "4"}),
     case("valve-bad-exclude", "valve deck with exclude neither yes nor no",
          "exclude = maybe must be yes or no", valve={"exclude": "maybe"}),
     case("valve-bad-balance", "valve deck with an unknown load-balance mode",

@@ -58,9 +58,16 @@ def test_speed_error_smoke_run(plugin_built, tmp_path):
     assert ref["error"] == 0.0
     for r in rows:
         assert r["cost"] > 0 and np.isfinite(r["error"]) and r["n_outside"] == 0
-    # sub-cycled runs take fewer steps for the same simulated time
+    # each run takes the steps its dt (the deck's rule for its setting) gives for the same
+    # simulated time: sub-cycled runs no more than Verlet
     steps = {r["name"]: r["steps"] for r in rows}
-    assert steps["t-respa4"] * 4 == pytest.approx(steps["t-verlet"], rel=0.01)
+    from geometry import scene as scenes
+    sc = scenes.load(scenes.scene_folder("tiny", 1))
+    dt = {s["name"]: vse.knobs(s, sc)["dt"] for s in vse.SETTINGS if s["name"] in steps}
+    for name in steps:
+        assert steps[name] * dt[name] == pytest.approx(steps["t-verlet"] * dt["t-verlet"],
+                                                       rel=0.01), name
+    assert steps["t-respa4"] <= steps["t-verlet"]
     assert os.path.getsize(tmp_path / "speed_error.png") > 1000
 
 
@@ -81,3 +88,50 @@ def test_scaling_smoke_run(plugin_built, tmp_path):
     verlet = [r for r in rows if r["name"] == "profile-verlet"][0]
     assert shipped["respa"] == vse.DEFAULTS["respa"] and verlet["respa"] == 1
     assert os.path.getsize(tmp_path / "scaling.png") > 1000
+
+
+def test_convergence_observables_on_a_made_up_series():
+    """bench/valve_convergence.py: the valve's figures over a window, and the differences
+    from the finest preset, on a series whose answers are known."""
+    from bench import valve_convergence as vcv
+    t = np.linspace(0.0, 1.0, 101)
+    q = np.where(t < 0.8, 1.0, -0.5)                      # forward, then backward
+    s = {"time": t, "Q": q, "vmax": 0.1 * t, "gap1": 1e-3 - 0.5e-3 * t, "gap2": 1e-3 + t * 1e-3}
+    o = vcv.observables(s)
+    assert o["vmax"] == pytest.approx(0.1) and o["gap1_min"] == pytest.approx(0.5)
+    assert o["gap2_max"] == pytest.approx(2.0)
+    assert o["volume"] == pytest.approx((0.8 - 0.1) * 1e6, rel=0.02)
+    assert o["backflow"] == pytest.approx(0.1 / 0.9, rel=0.05)
+    w = vcv.observables(s, upto=0.5)
+    assert w["t_end"] == pytest.approx(0.5) and w["vmax"] == pytest.approx(0.05)
+    assert w["backflow"] == 0.0
+    rows = [dict(preset="small", dx=4e-4, window="0-1 s", **o),
+            dict(preset="medium", dx=2e-4, window="0-1 s", **dict(o, vmax=0.2))]
+    d = {r["preset"]: r for r in vcv.relative_to_finest(rows)}
+    assert d["medium"]["vmax"] == 0.0 and d["small"]["vmax"] == pytest.approx(-0.5)
+    assert d["small"]["finest"] == "medium"
+    assert vcv.parse_limit(["paper=0.2"]) == {"paper": 0.2}
+    with pytest.raises(SystemExit, match="PRESET=SECONDS"):
+        vcv.parse_limit(["huge=1"])
+
+
+def test_convergence_smoke_run(plugin_built, tmp_path):
+    """The study on two presets with a shorter run for one: both windows in the table, the
+    finest preset at 0 difference, the figure; a second call reuses the finished runs."""
+    from bench import valve_convergence as vcv
+    args = ["--presets", "tiny", "small", "--time", "0.01", "--limit", "small=0.005",
+            "--np", "1", "--out", str(tmp_path)]
+    vcv.main(args)
+    rows = list(np.genfromtxt(tmp_path / "convergence.csv", delimiter=",", names=True,
+                              dtype=None, encoding=None))
+    assert {(r["preset"], r["window"]) for r in rows} == {
+        ("tiny", "0-0.01 s"), ("tiny", "0-0.005 s"), ("small", "0-0.005 s")}
+    for r in rows:
+        assert np.isfinite(r["vmax"]) and r["gap1_min"] > 0
+    md = open(tmp_path / "convergence.md").read()
+    assert "| small | 0-0.005 s | small | +0.0% |" in md
+    assert os.path.getsize(tmp_path / "convergence.png") > 1000
+    log = tmp_path / "tiny-t0.01" / "log.lammps"
+    before = os.path.getmtime(log)
+    vcv.main(args)
+    assert os.path.getmtime(log) == before

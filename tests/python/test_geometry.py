@@ -78,11 +78,18 @@ def test_same_sticky_fraction_in_every_preset(scenes):
 
 
 def test_same_physical_shape_in_every_preset(scenes):
+    """Lengths are physical; the lumen and the tips' rest gap are kept between the solids'
+    surfaces, dx/2 beyond their centres (geometry.rules.surface_offset)."""
     ref = scenes["paper"].lay
     for preset, sc in scenes.items():
         lay = sc.lay
-        for key in ("Lx", "D", "ymax_lumen", "gap", "L"):
+        for key in ("Lx", "L"):
             assert lay[key] == pytest.approx(ref[key], rel=1e-9), (preset, key)
+        for key, half in (("D", 1), ("gap", 1), ("ymax_lumen", 0.5)):
+            assert lay[key] - half * lay["dx"] == pytest.approx(ref[key] - half * ref["dx"],
+                                                                rel=1e-9), (preset, key)
+        # the rest gap leaves the tips room to close to contact (1 dx) at every preset
+        assert lay["gap"] >= gp.MIN_SEAL_GAP * lay["dx"], preset
         for k in range(2):
             assert lay["xs"][k] == pytest.approx(ref["xs"][k], rel=1e-9)
             tip = sc.leaflets[f"leaf_v{k + 1}_up"]["tip_xy"]
@@ -100,10 +107,38 @@ def test_scaling_with_dx(scenes, preset):
     assert d["h"] == pytest.approx(2.5 * dx, rel=1e-12)
     assert d["rstar"] == pytest.approx(dx, rel=1e-12)
     assert d["Krep"] == pytest.approx(1e-4 * (dx / 1e-4) ** 2, rel=1e-12)
-    assert d["F_contract"] == pytest.approx(0.2 * 0.008 * dx / 1e-4, rel=1e-12)
-    assert (d["Kb_flex"], d["Kb_leaf"], d["gamma_flex"], d["gamma_leaf"]) == (1e5, 5e6, 1.0, 0.1)
+    assert d["F_contract"] == pytest.approx(gp.PHYSICS_DEFAULTS["F_calib"] * 0.008 * dx / 1e-4,
+                                            rel=1e-12)
     if preset == "paper":   # Table 1 values at the paper's dx
         assert d["mass"] == pytest.approx(1.056e-5) and d["h"] == pytest.approx(2.5e-4)
+        assert (d["Kb_flex"], d["Kb_leaf"], d["gamma_flex"], d["gamma_leaf"]) == (1e5, 5e6, 1.0, 0.1)
+        assert d["mass_solid"] == 2e-5 and d["rho_solid"] == pytest.approx(2000)   # Table 1
+
+
+def test_solids_keep_the_papers_bending_mass_and_damping_per_length(scenes):
+    """The similarity rules of geometry/rules.py: per metre of depth, each body's bending
+    stiffness over its free length^4 (D = K a^3 for the 2-layer leaflet, 4.5 K a^3 for the
+    3-layer wall), its mass per length and its damping per length are the paper preset's at
+    every dx; the no-slip volume m/rho of a solid particle stays dx^2."""
+    def per_length(sc):
+        d, lay = build.derived(sc), sc.lay
+        a = lay["a_leaf"]
+        return {"leaf_D_over_L4": d["Kb_leaf"] * a ** 3 / lay["leaf_free"] ** 4,
+                "flex_D_over_L4": 4.5 * d["Kb_flex"] * lay["dx"] ** 3 / lay["flex_free"] ** 4,
+                "leaf_mass": 2 * d["mass_solid"] / a, "flex_mass": 3 * d["mass_solid"] / lay["dx"],
+                "leaf_damping": 2 * d["gamma_leaf"] / a, "flex_damping": 3 * d["gamma_flex"] / lay["dx"]}
+    ref = per_length(scenes["paper"])
+    for preset, sc in scenes.items():
+        got = per_length(sc)
+        for k in ("leaf_D_over_L4", "flex_D_over_L4", "flex_mass", "flex_damping"):
+            assert got[k] == pytest.approx(ref[k], rel=1e-12), (preset, k)
+        # the leaflet's spacing a = L/(ncol - 1) is dx within 1%: so are its mass and damping
+        for k in ("leaf_mass", "leaf_damping"):
+            assert got[k] == pytest.approx(ref[k], rel=0.01), (preset, k)
+        d = build.derived(sc)
+        assert d["mass_solid"] / d["rho_solid"] == pytest.approx(sc.lay["dx"] ** 2, rel=1e-12)
+        # coarser: softer springs, about (dx_ref/dx)^3 (the free lengths differ by a few %)
+        assert d["Kb_leaf"] == pytest.approx(5e6 * (1e-4 / sc.lay["dx"]) ** 3, rel=0.1)
 
 
 def test_scene_round_trips_through_the_loader(scenes, tmp_path):
@@ -148,7 +183,9 @@ def test_scene_round_trips_through_the_loader(scenes, tmp_path):
     for rule in rules.STEP_RULES:
         assert sc.variables[rule.name] == ("equal", rule.text)
     st = sc.step(respa=1, cfl=0.1)
-    assert st["dt_sp"] == pytest.approx(1 / math.sqrt(12 * 5e6 / (1056 * sc.dx ** 2)), rel=1e-15)
+    assert st["dt_sp"] == pytest.approx(
+        1 / math.sqrt(12 * sc.value("Kb_leaf") / sc.value("mass_solid")), rel=1e-12)
+    assert sc.value("mass_solid") == pytest.approx(2e-5 * sc.dx / 1e-4, rel=1e-12)
     assert st["dt_ac"] == pytest.approx(0.1 * 2.5 * sc.dx / 10.0, rel=1e-15)
     assert st["dt"] == pytest.approx(min(st["dt_sp"], st["dt_ac"]), rel=1e-14)
     big = sc.step(respa=100, cfl=0.1)
@@ -162,7 +199,7 @@ def test_a_scene_of_another_format_is_refused(tmp_path):
     meta = json.load(open(tmp_path / "valve.json"))
     del meta["format"]                                  # as the generator wrote before format 2
     (tmp_path / "valve.json").write_text(json.dumps(meta))
-    with pytest.raises(scenes_mod.SceneError, match="format 1, this checkout reads format 2"):
+    with pytest.raises(scenes_mod.SceneError, match=f"format 1, this checkout reads format {contract.FORMAT}"):
         scenes_mod.load(tmp_path)
     with pytest.raises(scenes_mod.SceneError, match="no scene in"):
         scenes_mod.load(tmp_path / "nothing")
@@ -370,11 +407,15 @@ def test_data_file_loads_in_lammps(plugin_built, tmp_path, preset):
     g = summary(res.stdout, "GEOM")
     assert (g["atoms"], g["bonds"]) == (c["total"], c["bonds"])
     assert abs(g["ebond"]) < 1e-12          # every spring starts at its rest length
-    assert g["rhomin"] == g["rhomax"] == 1056
-    # one mass for every type: rho0 dx^2
+    # the fluid and fixed wall at rho0, the LSM bodies at their own density (mass_solid/dx^2)
+    assert g["rhomin"] == pytest.approx(sc.derived["rho_solid"], rel=1e-12)
+    assert g["rhomax"] == 1056
+    # fluid and fixed wall: rho0 dx^2; the LSM bodies: mass_solid (the paper's mass per length)
     masses = summary(res.stdout, "GEOMASS")
     assert len(masses) == len(sc.types)
-    assert all(m == pytest.approx(sc.derived["mass"], rel=1e-12) for m in masses.values())
+    for name, m in masses.items():
+        want = "mass_solid" if int(name[1:]) in contract.LSM_TYPES else "mass"
+        assert m == pytest.approx(sc.derived[want], rel=1e-12), name
     t = summary(res.stdout, "GEOMT")
     assert {int(k[1:]): int(v) for k, v in t.items()} == {int(k): v for k, v in c["per_type"].items()}
     m = summary(res.stdout, "GEOMM")

@@ -4,6 +4,8 @@ valve result as Verlet within the scheme's error, and the same run on 1 and 2 ra
 import os
 
 import numpy as np
+
+from analysis import lmp
 import pytest
 
 from analysis.valve_plots import read_series
@@ -35,21 +37,22 @@ def test_respa_keeps_the_driven_fluid_out_of_the_body(plugin_built, tmp_path):
 
 @pytest.fixture(scope="module")
 def half_cycles(plugin_built, tiny_geometry, tiny_scene, tmp_path_factory):
-    """The first half of a compressed cycle (period 0.3 s) at Table 1's force, with Verlet and
-    with 4 spring sub-steps per step."""
+    """The first half of a compressed cycle (period 1.2 s: the leaflets keep the paper's
+    damping per length and need the time to open) at Table 1's force, with Verlet and with 4
+    spring sub-steps per step."""
     out = {}
     for respa in (1, 4):
         d = tmp_path_factory.mktemp(f"respa{respa}")
-        run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.15, period=0.3,
+        run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.45, period=1.2,
                            F=tiny_scene.F_table1, respa=respa, out=d, nframes=1))
         out[respa] = (d, read_series(str(d)))
     return out
 
 
-def test_respa_valve_follows_verlet(half_cycles):
+def test_respa_valve_follows_verlet(half_cycles, tiny_scene):
     """Valve 2 opens and valve 1 stays as with Verlet: each gap series within 10% of the
     opening (RMS over the run; two sticky draws differ by 3%, doc/performance.md), the
-    largest opening within 20% (measured: 11%), the peak speed within 15%; respa takes 4x fewer steps."""
+    largest opening within 20% (measured: 11%), the peak speed within 15%; each takes the step the deck's rule gives it."""
     (d1, a), (d4, b) = half_cycles[1], half_cycles[4]
     excursion = np.max(np.abs(a["gap2"] - a["gap2"][0]))
     assert excursion > 0.2e-3  # the valve does open, so the comparison means something
@@ -59,7 +62,13 @@ def test_respa_valve_follows_verlet(half_cycles):
     assert abs(b["gap2"].max() - a["gap2"].max()) < 0.2 * excursion
     assert abs(b["vmax"].max() - a["vmax"].max()) < 0.15 * a["vmax"].max()
     rec = [dict(ln.split() for ln in open(os.path.join(d, "valve_run.txt"))) for d in (d1, d4)]
-    assert rec[1]["respa"] == "4" and float(rec[1]["dt"]) == pytest.approx(4 * float(rec[0]["dt"]))
+    # each takes the deck's rule for its respa (at tiny both are the fluid's acoustic step:
+    # the scaled springs are softer than that, doc/scaling.md)
+    cfl = float(lmp.deck_defaults(DECK)["cfl"])
+    for r, respa in zip(rec, (1, 4)):
+        assert r["respa"] == str(respa)
+        assert float(r["dt"]) == pytest.approx(tiny_scene.step(respa=respa, cfl=cfl)["dt"],
+                                               rel=1e-12)
     assert len(a["time"]) == len(b["time"])
 
 

@@ -1,6 +1,8 @@
 """inputs/valve.in on the tiny preset: a short run of the whole scene, and MPI agreement."""
 import os
 
+import math
+
 import numpy as np
 import pytest
 
@@ -13,20 +15,23 @@ from analysis.lmp import deck_defaults
 
 
 def test_one_compressed_cycle(plugin_built, tiny_geometry, tiny_scene, tmp_path):
-    """One contraction cycle (period shortened to 0.6 s so the test stays short): valve 2
+    """One contraction cycle (period shortened to 1.2 s so the test stays short): valve 2
     opens while section 1 contracts and valve 1 while section 2 does; the net flow runs
     one way; no fluid particle leaves the lumen; the run stays stable. The force is Table 1's
     0.008 N per 1e-4 m of wall (0.064 N per tiny-preset particle), 5 times the calibrated
-    default, so the compressed cycle moves the leaflets well beyond the noise."""
-    res = run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.6, period=0.6,
-                             out=tmp_path, nframes=6, F=tiny_scene.F_table1))
+    default, so the compressed cycle moves the leaflets well beyond the noise. The leaflets
+    keep the paper's damping per length (doc/scaling.md): at 0.6 s they are too slow to
+    reopen valve 1 in its half. The flow alone (eps = 1e-16): the sticky particles' clumping
+    at rest is the sweep's business (doc/sweep.md)."""
+    res = run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=1.2, period=1.2,
+                             out=tmp_path, nframes=6, F=tiny_scene.F_table1, eps=1e-16))
     assert "VALVE preset=tiny" in res.stdout
     s = read_series(str(tmp_path))
-    figs = flow_figures(s, 0.6)
+    figs = flow_figures(s, 1.2)
     assert figs["n_outside_max"] == 0
     assert figs["vmax"] < 1.0, figs
-    first = s["time"] < 0.3
-    second = s["time"] >= 0.3
+    first = s["time"] < 0.6
+    second = s["time"] >= 0.6
     gap0 = s["gap1"][0]
     # section 1 (between valve 1 and valve 2) squeezes: valve 2 opens, valve 1 does not
     assert s["gap2"][first].max() > 1.2 * gap0
@@ -74,11 +79,18 @@ def test_same_run_on_1_and_2_ranks(plugin_built, tiny_geometry, tmp_path):
 
 
 def test_dumps_end_at_the_last_step(plugin_built, tiny_geometry, tiny_scene, tmp_path):
-    """596 Verlet steps in 3 frames of 199: the frames are 0, 199, 398 and the last step 596 (written
-    after the run), in both dumps, so "the agglomerates at the end" are at the end."""
+    """A run whose frame interval does not divide its steps (3 frames over 0.002 s: 160
+    Verlet steps of the deck's dt, frames every 54): the frames are 0, 54, 108 and the last
+    step 160 (written after the run), in both dumps, so "the agglomerates at the end" are at
+    the end."""
     run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.002, out=tmp_path, nframes=3,
                        respa=1))
+    dt = tiny_scene.step(respa=1, cfl=float(deck_defaults(DECK)["cfl"]))["dt"]
+    nsteps = math.ceil(0.002 / dt)
+    every = math.ceil(nsteps / 3)
+    assert nsteps % every != 0                   # the case this test is about
+    want = list(range(0, nsteps, every)) + [nsteps]
     for name in ("valve.dump", "valve_sph.dump"):
         frames = read_frames(tmp_path / name)
-        assert [f[0] for f in frames] == [0, 199, 398, 596], name
+        assert [f[0] for f in frames] == want, name
         assert len(frames[-1][2]["id"]) == tiny_scene.counts["total"]

@@ -1,0 +1,221 @@
+"""Convergence of the valve with dx: the same scene at several presets, the same window of the
+cycle, the valve's observables side by side (doc/scaling.md, "Convergence").
+
+  /usr/bin/python3 -m bench.valve_convergence [--presets tiny small medium paper]
+        [--time 1.5] [--limit paper=0.2] [--np 2] [--F-calib 1] [--eps 1e-16]
+        [--out results/convergence]
+
+Each preset runs inputs/valve.in from t = 0 for --time (default: the first contraction
+half-cycle, period/2, in which section 1 contracts, valve 1 closes and valve 2 opens) at the
+same F_calib (the force per wall length is the same at every preset: F = F_calib x Table 1's
+F scaled by dx), eps = 1e-16 by default (the flow alone: the sticky attraction moves the
+fluid at rest, which is the agglomeration's business, not the valve's). `--limit P=T` stops
+preset P at T seconds (the paper preset does not fit a half-cycle into two hours here); every
+preset is then also compared over [0, T]. `--use P=FOLDER` takes preset P's run from FOLDER
+(e.g. a full cycle run for another purpose). A run folder that already holds its run's last line
+is read, not run again, so the study resumes after a stop (and so is a folder whose series
+reaches the window's end: a longer run stopped past it).
+
+Observables, from the run's valve_thermo.txt: vmax (largest fluid speed), gap1_min (valve 1,
+which closes), gap2_max (valve 2, which opens), the volume pumped through the section in the
+middle of flexible section 1 (integral of Q dt), the backflow fraction (integral of the
+negative Q over that of |Q|). Writes OUT/convergence.csv, OUT/convergence.md (the table, the
+differences from the finest preset) and OUT/convergence.png.
+"""
+import argparse
+import csv
+import os
+import time
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from analysis import lmp  # noqa: E402
+from analysis.paths import ROOT  # noqa: E402
+from analysis.valve_plots import read_series  # noqa: E402
+from geometry import scene as scenes  # noqa: E402
+from geometry.params import PRESETS  # noqa: E402
+
+DECK = os.path.join(ROOT, "inputs", "valve.in")
+OBSERVABLES = ("vmax", "gap1_min", "gap2_max", "volume", "backflow")
+LABELS = {"vmax": "vmax (m/s)", "gap1_min": "gap of valve 1, min (mm)",
+          "gap2_max": "gap of valve 2, max (mm)", "volume": "volume pumped (mm^2)",
+          "backflow": "backflow fraction"}
+
+
+def log(msg):
+    print(f"[bench.valve_convergence {time.strftime('%H:%M:%S')}] {msg}", flush=True)
+
+
+def observables(series, upto=None):
+    """The valve's figures over [0, upto] of a run's series (dict of arrays)."""
+    t = series["time"]
+    keep = t <= (upto if upto is not None else t[-1]) + 1e-12
+    t, q = t[keep], series["Q"][keep]
+    dt = np.gradient(t) if len(t) > 1 else np.ones_like(t)
+    total = float(np.sum(np.abs(q) * dt))
+    return {"t_end": float(t[-1]), "vmax": float(np.max(series["vmax"][keep])),
+            "gap1_min": float(np.min(series["gap1"][keep])) * 1e3,
+            "gap2_max": float(np.max(series["gap2"][keep])) * 1e3,
+            "volume": float(np.sum(q * dt)) * 1e6,
+            "backflow": float(np.sum(np.clip(-q, 0, None) * dt) / total) if total > 0 else 0.0}
+
+
+def finished(out, T):
+    """True when the run in `out` printed its last line (the deck's VALVE summary), or its
+    series reaches T (a longer run stopped once past the window: its rows up to T are the
+    same as a run that ends at T would write, the frames and the restart aside)."""
+    path = os.path.join(out, "log.lammps")
+    if not os.path.isfile(path):
+        return False
+    with open(path, errors="replace") as fh:
+        if any(line.startswith("VALVE preset=") for line in fh):
+            return True
+    try:
+        t = read_series(out)["time"]
+    except (OSError, ValueError):
+        return False
+    return len(t) > 1 and t[-1] >= T - (t[-1] - t[-2])
+
+
+def run_folder(args, preset):
+    """Where the preset's run is: --use's folder, else OUT/PRESET-tT."""
+    T = args.limit.get(preset, args.time)
+    return args.use.get(preset) or os.path.join(args.out, f"{preset}-t{T:g}")
+
+
+def run_preset(args, preset):
+    """Runs (or reuses) the preset's window; returns its folder."""
+    T = args.limit.get(preset, args.time)
+    out = run_folder(args, preset)
+    if finished(out, T):
+        log(f"{preset}: reusing {out}")
+        return out
+    os.makedirs(out, exist_ok=True)
+    sc = scenes.ensure(preset, seed=args.seed, quiet=True)
+    F = args.F_calib * sc.value("F_table1")
+    variables = {"preset": preset, "geom": sc.folder, "time": T, "period": args.period,
+                 "eps": args.eps, "F": repr(F), "out": out, "nframes": args.nframes}
+    log(f"{preset}: dx = {sc.dx:g} m, {sc.value('natoms'):.0f} particles, t = 0..{T:g} s, "
+        f"F = {F:.4g} N/m on {args.np} rank(s) -> {out}")
+    t0 = time.time()
+    lmp.run(DECK, variables, nprocs=args.np, log=os.path.join(out, "log.lammps"),
+            screen="none")
+    log(f"{preset}: done in {time.time() - t0:.0f} s")
+    return out
+
+
+def study(args):
+    rows = []
+    for preset in args.presets:
+        out = run_preset(args, preset)
+        s = read_series(out)
+        full = observables(s, upto=args.limit.get(preset, args.time))
+        rows.append(dict(preset=preset, dx=PRESETS[preset], window=f"0-{full['t_end']:g} s",
+                         **full))
+    # the common window: the shortest run, so a truncated paper run is compared fairly
+    common = min(r["t_end"] for r in rows)
+    if any(abs(r["t_end"] - common) > 1e-6 for r in rows):
+        rows = [r for r in rows if abs(r["t_end"] - common) > 1e-6]
+        for preset in args.presets:
+            s = read_series(run_folder(args, preset))
+            rows.append(dict(preset=preset, dx=PRESETS[preset], window=f"0-{common:g} s",
+                             **observables(s, upto=common)))
+    return rows
+
+
+def relative_to_finest(rows):
+    """Each row's relative difference from the finest preset in the same window."""
+    diffs = []
+    for window in dict.fromkeys(r["window"] for r in rows):
+        same = [r for r in rows if r["window"] == window]
+        ref = min(same, key=lambda r: r["dx"])
+        for r in same:
+            d = {k: (r[k] - ref[k]) / abs(ref[k]) if ref[k] else float("nan") for k in OBSERVABLES}
+            diffs.append(dict(preset=r["preset"], window=window, finest=ref["preset"], **d))
+    return diffs
+
+
+def write(args, rows, diffs):
+    os.makedirs(args.out, exist_ok=True)
+    with open(os.path.join(args.out, "convergence.csv"), "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    lines = ["| preset | dx (m) | window | t_end (s) | " + " | ".join(LABELS[k] for k in OBSERVABLES)
+             + " |", "|" + "---|" * (4 + len(OBSERVABLES))]
+    for r in rows:
+        lines.append(f"| {r['preset']} | {r['dx']:g} | {r['window']} | {r['t_end']:.3g} | "
+                     + " | ".join(f"{r[k]:.4g}" for k in OBSERVABLES) + " |")
+    lines += ["", "Relative difference from the finest preset in the same window:", "",
+              "| preset | window | finest | " + " | ".join(OBSERVABLES) + " |",
+              "|" + "---|" * (3 + len(OBSERVABLES))]
+    for d in diffs:
+        lines.append(f"| {d['preset']} | {d['window']} | {d['finest']} | "
+                     + " | ".join(f"{100 * d[k]:+.1f}%" for k in OBSERVABLES) + " |")
+    text = "\n".join(lines) + "\n"
+    with open(os.path.join(args.out, "convergence.md"), "w") as fh:
+        fh.write(text)
+    print(text)
+    fig, axes = plt.subplots(1, len(OBSERVABLES), figsize=(3.2 * len(OBSERVABLES), 3.0))
+    for ax, k in zip(axes, OBSERVABLES):
+        for window in dict.fromkeys(r["window"] for r in rows):
+            same = sorted((r for r in rows if r["window"] == window), key=lambda r: r["dx"])
+            ax.plot([r["dx"] * 1e3 for r in same], [r[k] for r in same], "o-", label=window)
+        ax.set_xscale("log")
+        ax.set_xlabel("dx (mm)")
+        ax.set_title(LABELS[k], fontsize=9)
+    axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(args.out, "convergence.png"), dpi=110)
+    log(f"wrote {args.out}/convergence.csv, convergence.md, convergence.png")
+
+
+def parse_limit(items, what="--limit", value="SECONDS", conv=float):
+    out = {}
+    for item in items or []:
+        preset, _, t = item.partition("=")
+        if preset not in PRESETS or not t:
+            raise SystemExit(f"bench.valve_convergence: {what} {item}: give PRESET={value}, "
+                             f"PRESET one of {', '.join(PRESETS)}")
+        out[preset] = conv(t)
+    return out
+
+
+def parse_args(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--presets", nargs="+", default=["tiny", "small", "medium"],
+                    choices=list(PRESETS))
+    ap.add_argument("--period", type=float, default=3.0, help="contraction cycle (s)")
+    ap.add_argument("--time", type=float, help="window from t = 0 (s); default period/2")
+    ap.add_argument("--limit", nargs="*", help="PRESET=SECONDS: a shorter run for a preset")
+    ap.add_argument("--use", nargs="*", help="PRESET=FOLDER: take the preset's run from FOLDER "
+                    "(a valve.in run of the same scene and F from t = 0, at least as long)")
+    ap.add_argument("--F-calib", type=float, default=None,
+                    help="F / Table 1's F at every preset (default: the scene's F_calib)")
+    ap.add_argument("--eps", type=float, default=1e-16, help="sticky strength (J per m)")
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--np", type=int, default=2, help="MPI ranks per run")
+    ap.add_argument("--nframes", type=int, default=6)
+    ap.add_argument("--out", default=os.path.join(ROOT, "results", "convergence"))
+    a = ap.parse_args(argv)
+    a.time = a.time if a.time is not None else a.period / 2
+    a.limit = parse_limit(a.limit)
+    a.use = parse_limit(a.use, "--use", "FOLDER", str)
+    if a.F_calib is None:
+        from geometry.params import default_params
+        a.F_calib = default_params()["F_calib"]
+    return a
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    rows = study(args)
+    write(args, rows, relative_to_finest(rows))
+
+
+if __name__ == "__main__":
+    main()
