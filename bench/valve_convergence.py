@@ -35,7 +35,7 @@ import numpy as np  # noqa: E402
 
 from analysis import lmp  # noqa: E402
 from analysis.paths import ROOT  # noqa: E402
-from analysis.valve_plots import read_series  # noqa: E402
+from analysis.valve_plots import flow_figures, read_series  # noqa: E402
 from geometry import scene as scenes  # noqa: E402
 from geometry.params import PRESETS  # noqa: E402
 
@@ -51,17 +51,15 @@ def log(msg):
 
 
 def observables(series, upto=None):
-    """The valve's figures over [0, upto] of a run's series (dict of arrays)."""
-    t = series["time"]
-    keep = t <= (upto if upto is not None else t[-1]) + 1e-12
-    t, q = t[keep], series["Q"][keep]
-    dt = np.gradient(t) if len(t) > 1 else np.ones_like(t)
-    total = float(np.sum(np.abs(q) * dt))
-    return {"t_end": float(t[-1]), "vmax": float(np.max(series["vmax"][keep])),
-            "gap1_min": float(np.min(series["gap1"][keep])) * 1e3,
-            "gap2_max": float(np.max(series["gap2"][keep])) * 1e3,
-            "volume": float(np.sum(q * dt)) * 1e6,
-            "backflow": float(np.sum(np.clip(-q, 0, None) * dt) / total) if total > 0 else 0.0}
+    """The valve's figures over [0, upto] of a run's series (dict of arrays): the run's own
+    cycle figures (analysis.valve_plots.flow_figures) of the window, in mm and mm^2."""
+    keep = series["time"] <= (upto if upto is not None else series["time"][-1]) + 1e-12
+    window = {k: v[keep] for k, v in series.items()}
+    f = flow_figures(window, period=1.0)     # (the period only counts cycles, unused here)
+    return {"t_end": f["t_end"], "vmax": f["vmax"], "gap1_min": f["gap1_min"] * 1e3,
+            "gap2_max": f["gap2_max"] * 1e3,
+            "volume": float(np.sum(window["Q"] * np.gradient(window["time"]))) * 1e6,
+            "backflow": f["backflow_fraction"]}
 
 
 def finished(out, T):
@@ -109,10 +107,9 @@ def run_preset(args, preset):
 
 
 def study(args):
-    rows = []
+    rows, series = [], {}
     for preset in args.presets:
-        out = run_preset(args, preset)
-        s = read_series(out)
+        series[preset] = s = read_series(run_preset(args, preset))
         full = observables(s, upto=args.limit.get(preset, args.time))
         rows.append(dict(preset=preset, dx=PRESETS[preset], window=f"0-{full['t_end']:g} s",
                          **full))
@@ -121,9 +118,8 @@ def study(args):
     if any(abs(r["t_end"] - common) > 1e-6 for r in rows):
         rows = [r for r in rows if abs(r["t_end"] - common) > 1e-6]
         for preset in args.presets:
-            s = read_series(run_folder(args, preset))
             rows.append(dict(preset=preset, dx=PRESETS[preset], window=f"0-{common:g} s",
-                             **observables(s, upto=common)))
+                             **observables(series[preset], upto=common)))
     return rows
 
 

@@ -197,8 +197,6 @@ def layout(p):
     # preset's (where D/2 is on that lattice); off it, the wall would first travel up to
     # 0.9 dx freely and then hit the fluid all at once (doc/scaling.md, "Surfaces")
     y_flex = (math.floor(D / (2 * dx)) + 0.5) * dx
-    if abs(y_flex - D / 2) > 0.5 * dx * (1 + 1e-9):
-        y_flex = (math.ceil(D / (2 * dx)) - 0.5) * dx
     Lx = 2 * (nv + nf) * dx
     X0 = [0.0, (nv + nf) * dx]                      # start of valve region k (k = 0, 1)
     lay = dict(dx=dx, nv=nv, nf=nf, Lv=Lv, Lf=Lf, Lx=Lx, D=D, S=S, Ls=Ls, X0=X0, surf=surf,

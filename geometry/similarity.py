@@ -9,9 +9,9 @@ ratio of each to the paper preset's, and the time-step limits the deck derives f
 Verlet, with inputs/valve.in's own cfl and respa defaults).
 """
 import argparse
-import os
-import re
 
+from analysis.lmp import deck_defaults
+from analysis.paths import VALVE_DECK
 from geometry import rules
 from geometry.build import build, derived
 from geometry.params import PRESETS, default_params
@@ -47,18 +47,6 @@ ROWS = [
     ("natoms", "particles", "", "d"),
 ]
 MM = {"D", "gap", "leaf_free", "flex_free"}
-DECK = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "inputs",
-                    "valve.in")
-
-
-def deck_default(name):
-    """A -var default of inputs/valve.in (its `variable NAME index VALUE` line)."""
-    with open(DECK) as fh:
-        for line in fh:
-            m = re.match(rf"variable\s+{name}\s+index\s+(\S+)", line)
-            if m:
-                return m.group(1)
-    raise KeyError(f"inputs/valve.in declares no index variable {name}")
 
 
 def preset_values(preset):
@@ -69,7 +57,8 @@ def preset_values(preset):
     v.update(D=lay["D"], gap=lay["gap"], gap_dx=lay["gap"] / lay["dx"], theta_deg=lay["theta_deg"],
              leaf_free=lay["leaf_free"], flex_free=lay["flex_free"])
     vals = {"Kb_leaf": d["Kb_leaf"], "mass_solid": d["mass_solid"], "h": d["h"], "c0": d["c0"]}
-    cfl, respa = float(deck_default("cfl")), int(deck_default("respa"))
+    deck = deck_defaults(VALVE_DECK)
+    cfl, respa = float(deck["cfl"]), int(deck["respa"])
     r4, r1 = rules.steps(vals, respa=respa, cfl=cfl), rules.steps(vals, respa=1, cfl=cfl)
     v.update(dt_sp=r4["dt_sp"], dt_ac=r4["dt_ac"], dt_respa4=r4["dt"], dt_verlet=r1["dt"],
              binding="acoustic" if r4["dt"] == r4["dt_ac"] else "springs")

@@ -96,7 +96,8 @@ def test_convergence_observables_on_a_made_up_series():
     from bench import valve_convergence as vcv
     t = np.linspace(0.0, 1.0, 101)
     q = np.where(t < 0.8, 1.0, -0.5)                      # forward, then backward
-    s = {"time": t, "Q": q, "vmax": 0.1 * t, "gap1": 1e-3 - 0.5e-3 * t, "gap2": 1e-3 + t * 1e-3}
+    s = {"time": t, "Q": q, "vmax": 0.1 * t, "gap1": 1e-3 - 0.5e-3 * t, "gap2": 1e-3 + t * 1e-3,
+         "n_outside": np.zeros_like(t)}
     o = vcv.observables(s)
     assert o["vmax"] == pytest.approx(0.1) and o["gap1_min"] == pytest.approx(0.5)
     assert o["gap2_max"] == pytest.approx(2.0)

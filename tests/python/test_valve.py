@@ -1,7 +1,6 @@
 """inputs/valve.in on the tiny preset: a short run of the whole scene, and MPI agreement."""
-import os
-
 import math
+import os
 
 import numpy as np
 import pytest
