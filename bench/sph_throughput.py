@@ -137,6 +137,7 @@ def throughput(args, variants, outdir, failed):
                 vars_ = dict(dvars, res=size["res"], nx=size["nx"], steps=steps, umax=args.umax)
                 if dvars.get("style") == "dmp":
                     vars_["simd"] = args.simd
+                    vars_["prune"] = args.prune
                 lf = os.path.join(logdir, f"tp_{size['label']}_{name}_np{np}_r{rep}.log")
                 if (size["label"], name, np) in failed:
                     continue    # failed before: deterministic (a crash), don't retry
@@ -396,6 +397,10 @@ def main(argv=None):
     ap.add_argument("--simd", choices=["auto", "baseline", "avx2", "avx512", "default"], default="auto",
                     help="pair_style dmp/sph simd keyword of the throughput runs (default auto: the fastest "
                          "copy of the pair loop this CPU runs; 'default' passes none, for older plugins)")
+    ap.add_argument("--prune", default="default",
+                    help="pair_style dmp/sph prune keyword of the throughput runs: a margin (fraction "
+                         "of h), 'no' (LAMMPS's list as it is) or 'default' (none passed: the "
+                         "style's default, 0.04; for plugins older than the keyword)")
     ap.add_argument("--max-vyrel", type=float, default=0.05,
                     help="warn when a throughput run ends with max |vy| / umax above this (default 0.05)")
     ap.add_argument("--error-res", nargs="+", type=int, default=None,
@@ -455,7 +460,7 @@ def main(argv=None):
     sizes_txt = " ".join(f"{s['res']}x{s['nx']}" for s in args.sizes)
     log(f"  sizes {sizes_txt}, steps {args.steps}, "
         f"ranks {args.np}, repeats {args.repeats} (representative: {args.stat}), umax {args.umax} m/s, "
-        f"dmp/sph simd {args.simd}")
+        f"dmp/sph simd {args.simd}, prune {args.prune}")
 
     t_start = time.time()
     summ, rows, failed = {}, [], {}

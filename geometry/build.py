@@ -27,7 +27,7 @@ class GeneratedScene:
     bodies: dict = field(default_factory=dict)   # name -> {mol, ids [lo, hi], n, ...}
     leaflets: dict = field(default_factory=dict)
     near_leaflet: dict = field(default_factory=dict)
-    sticky_draw: str = "separated"    # how the sticky particles were drawn (draw_sticky)
+    sticky_draw: str = "spaced"    # how the sticky particles were drawn (draw_sticky)
 
     @property
     def natoms(self):
@@ -52,25 +52,55 @@ class GeneratedScene:
         return c
 
 
-def draw_sticky(fx, fy, dx, nx, nst, rng):
+# The 4-2 attraction (pair dmp/lj42) reaches 3 r* = 3 dx. The sticky particles start on the
+# sublattice of the fluid lattice spanned by (3, 1) and (-1, 3) (in dx): its shortest vector
+# is sqrt(10) dx = 3.16 dx, outside that reach with a 5% margin, and it holds 1/10 of the
+# sites, just above the paper's 9.91%. The densest sublattice with every pair at least 3 dx
+# apart holds 1/9, but its shortest vector is 3 dx itself, where the cut-off force jumps
+# from 0 to 0.23 eps/r*: any motion would switch it on.
+SPACED_REACH = 3.0                 # no two sticky particles start closer than this (dx)
+SPACED_PERIOD = 10                 # sites (i, j) with (3 i + j - offset) % 10 == 0
+
+
+def spaced_candidates(i, j, offset, fx, fy, dx, lay):
+    """Fluid sites of the sqrt(10) dx sublattice with the given offset, less one site of each
+    pair the periodic x boundary brings within SPACED_REACH dx (a lattice of nx columns wraps
+    onto itself only if nx is a multiple of 10)."""
+    cand = np.flatnonzero((3 * i + j - offset) % SPACED_PERIOD == 0)
+    pairs = periodic_tree(fx[cand], fy[cand], lay).query_pairs(
+        SPACED_REACH * dx * (1 - 1e-9), output_type="ndarray")
+    return np.delete(cand, np.unique(pairs[:, 1])) if len(pairs) else cand
+
+
+def draw_sticky(fx, fy, dx, nx, nst, rng, lay, spacing=3.0):
     """Indices of the nst sticky particles among the fluid sites (fx, fy), and the draw used.
 
-    The paper starts with every sticky particle on its own (its Figure 4 starts at mean size
-    1). A plain random draw at 10% puts about 0.8 sticky particles within the agglomerate
-    cutoff (1.83 dx, analysis/agglomerates.py) of each sticky one, so the scene would start
-    with mean size ~1.4. The draw is therefore made on one of the four 2 dx sublattices of the
-    fluid lattice (offset chosen by the seed): any two sticky particles start at least 2 dx
-    apart, and the sites stay uniformly spread. It holds up to ~25% of the fluid; beyond that
-    (a user's sticky_fraction) the draw falls back to plain random, recorded in valve.json."""
+    The paper's sticky particles start dispersed, each on its own (its Figure 4 starts at
+    mean size 1), and agglomerate as the flow brings them together. A pair that starts
+    inside the 4-2 reach (3 dx) is instead pulled together at once, in a fluid at rest
+    (doc/agglomeration.md). The draw is the widest of these that `spacing` (dx) asks for
+    and the fraction fits:
+
+    * ``spaced`` (spacing > 2): on the sqrt(10) dx sublattice (SPACED_*, its offset drawn
+      by the seed among those with room for nst), every pair at least 3.16 dx apart;
+    * ``separated`` (spacing > 1): on one of the four 2 dx sublattices (up to ~25%);
+    * ``random``: plain random (spacing <= 1, or a fraction no sublattice holds)."""
     i = np.rint(fx / dx - 0.5).astype(np.int64)
     j = np.rint(fy / dx - 0.5).astype(np.int64)
-    a, b = rng.integers(0, 2, size=2)
-    cand = (i % 2 == a) & (j % 2 == b)
-    if nx % 2:   # odd lattice in x: the sites i = 0 and nx - 1 are neighbours across the boundary
-        cand &= i != (nx - 1 if a == 0 else -1)
-    cand = np.flatnonzero(cand)
-    if nst <= len(cand):
-        return rng.choice(cand, size=nst, replace=False), "separated"
+    if spacing > 2.0:
+        spaced = [c for c in (spaced_candidates(i, j, off, fx, fy, dx, lay)
+                              for off in range(SPACED_PERIOD)) if len(c) >= nst]
+        if spaced:
+            cand = spaced[rng.integers(len(spaced))]
+            return rng.choice(cand, size=nst, replace=False), "spaced"
+    if spacing > 1.0:
+        a, b = rng.integers(0, 2, size=2)
+        cand = (i % 2 == a) & (j % 2 == b)
+        if nx % 2:   # odd lattice in x: the sites i = 0 and nx - 1 are neighbours across x
+            cand &= i != (nx - 1 if a == 0 else -1)
+        cand = np.flatnonzero(cand)
+        if nst <= len(cand):
+            return rng.choice(cand, size=nst, replace=False), "separated"
     return rng.choice(len(fx), size=nst, replace=False), "random"
 
 
@@ -123,7 +153,7 @@ def build(params, quiet=False):
     rng = np.random.default_rng(p["seed"])
     nst = int(round(p["sticky_fraction"] * nfl))
     ftype = np.full(nfl, T_FLUID)
-    pick, sticky_draw = draw_sticky(fx, fy, dx, nx, nst, rng)
+    pick, sticky_draw = draw_sticky(fx, fy, dx, nx, nst, rng, lay, p["sticky_spacing"])
     ftype[pick] = T_STICKY
     progress(f"fluid: {nfl} particles, {nst} of them sticky (seed {p['seed']}, {sticky_draw} "
              f"draw)", quiet)

@@ -29,6 +29,10 @@ SHAPE_DEFAULTS = {
 }
 SCENE_DEFAULTS = {
     "sticky_fraction": TABLE1["sticky"] / (TABLE1["fluid"] + TABLE1["sticky"]),
+    # the sticky particles start at least this many dx apart: 3 (the default) is beyond the
+    # 4-2 reach 3 r*, so nothing pulls them together in a fluid at rest; 2 is the previous
+    # scene's draw, 0 plain random (geometry/build.py, draw_sticky; doc/agglomeration.md)
+    "sticky_spacing": 3.0,
     "fluid_clearance": 0.9,    # fluid removed closer than this * dx to any solid particle
     # the fluid-solid 12-6 repulsion ends at this * dx, inside the fluid clearance: the
     # scene starts unstressed (ending at 1 dx, every wall-adjacent fluid particle would
@@ -61,6 +65,7 @@ N_ANCHOR_COLS = 2          # anchored columns at a leaflet base / at each flexib
 BASE_CLEARANCE = 2.0       # leaflet base (lumen side) sits this many dx inside the wall line
 MIN_SEAL_GAP = 2.0         # rest gap between the tips' centres, at least this many dx
 MIN_DIST = 0.5             # no two particles closer than this many dx
+SPACED_MAX = math.sqrt(10.0)  # the widest start of the sticky particles (dx), draw_sticky
 
 
 class GeometryError(ValueError):
@@ -115,6 +120,12 @@ def layout(p):
     if not (isinstance(sf, (int, float)) and 0.0 <= sf < 1.0):
         raise GeometryError("sticky_fraction", sf, "must lie in [0, 1)",
                             "give the fraction of fluid particles made sticky, e.g. 0.0991")
+    ss = p["sticky_spacing"]
+    if not (isinstance(ss, (int, float)) and 0.0 <= ss <= SPACED_MAX):
+        raise GeometryError("sticky_spacing", ss, f"must lie in [0, {SPACED_MAX:.4g}] dx (the "
+                            f"draws are: plain random, 2 dx apart, or sqrt(10) dx apart, the "
+                            f"widest that holds the paper's 10% of sticky particles)",
+                            "use 3 (the default: beyond the 4-2 reach), 2 or 0")
     if not (isinstance(p["seed"], int) and p["seed"] >= 0):
         raise GeometryError("seed", p["seed"], "must be a non-negative integer", "e.g. --seed 1")
     if not 0.5 <= p["fluid_clearance"] <= 1.5:

@@ -187,9 +187,10 @@ def load(folder):
     return Scene(folder=folder, meta=meta, variables=read_params_in(pin))
 
 
-def generate(folder, preset="small", seed=1, dx=None, png=True, quiet=True):
-    """Writes the scene of a preset (dx: another spacing) into `folder`, as
-    `python3 -m geometry.valve` does; returns it loaded."""
+def generate(folder, preset="small", seed=1, dx=None, png=True, quiet=True, overrides=None):
+    """Writes the scene of a preset (dx: another spacing; overrides: other values of its
+    parameters, e.g. {"sticky_spacing": 2.0}) into `folder`, as `python3 -m geometry.valve`
+    does; returns it loaded."""
     from geometry.build import build
     from geometry.params import default_params
     from geometry.writers import write_outputs
@@ -197,6 +198,7 @@ def generate(folder, preset="small", seed=1, dx=None, png=True, quiet=True):
     p["seed"] = seed
     if dx is not None:
         p["dx"] = dx
+    p.update(overrides or {})
     write_outputs(build(p, quiet=quiet), str(folder), png=png, quiet=quiet)
     return load(folder)
 

@@ -47,6 +47,8 @@ HELP = {
     "near_band": "width of the near-leaflet band of the analysis region (m)",
     "ymargin": "box margin in y beyond the outer wall layer (m)",
     "sticky_fraction": "fraction of the fluid particles made sticky, in [0, 1)",
+    "sticky_spacing": "the sticky particles start at least this many dx apart: 3 (beyond the "
+                      "4-2 reach), 2 (inside it) or 0 (plain random)",
     "fluid_clearance": "fluid removed closer than this many dx to a solid",
     "fsi_reach": "the fluid-solid repulsion ends at this many dx (below fluid_clearance)",
 }

@@ -91,6 +91,14 @@ inline bool density_ok(double r)
 namespace {
 const char *const SIMD_NAMES[] = {"auto", "baseline", "avx2", "avx512"};
 
+// the pruned list's margin by default, as a fraction of h: 0.04 h = 0.1 dx at h = 2.5 dx
+// keeps about 9 of the 12 pairs per atom a skin of 0.2 h lists, and is pruned again after
+// an atom has moved 0.45 of it (about every 45 steps of the paper's channel at 0.1 m/s)
+constexpr double PRUNE_DEFAULT = 0.04;
+// prune again before any atom has moved more than this fraction of the margin: a pair left
+// out was farther than h + delta and is then still farther than h + 0.1 delta
+constexpr double PRUNE_MOVE = 0.45;
+
 bool cpu_has_avx2()
 {
 #if DMP_SIMD_X86
@@ -133,6 +141,20 @@ PairDMPSPH::PairDMPSPH(LAMMPS *lmp) : NoSlipPair(lmp, "dmp/sph")
   packed = nullptr;
   nmax_packed = 0;
   computed = nullptr;
+  prune_frac = PRUNE_DEFAULT;
+  prune_delta = 0.0;
+  prune_firstneigh = nullptr;
+  prune_numneigh = nullptr;
+  prune_pairs = nullptr;
+  prune_x = nullptr;
+  nmax_prune = nall_prune = 0;
+  nmax_prune_pairs = 0;
+  prune_ncalls = -1;
+  // compute pair dmp/sph gives these: prunes, pairs kept, pairs in LAMMPS's list (sums
+  // over the ranks, of the last force call)
+  nextra = 3;
+  pvector = prune_stats;
+  prune_stats[0] = prune_stats[1] = prune_stats[2] = 0.0;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -140,6 +162,10 @@ PairDMPSPH::PairDMPSPH(LAMMPS *lmp) : NoSlipPair(lmp, "dmp/sph")
 PairDMPSPH::~PairDMPSPH()
 {
   memory->destroy(packed);
+  memory->sfree(prune_firstneigh);
+  memory->destroy(prune_numneigh);
+  memory->destroy(prune_pairs);
+  memory->destroy(prune_x);
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(cutsq);
@@ -195,8 +221,26 @@ void PairDMPSPH::settings(int narg, char **arg)
   // them and keeps bit-identical results with earlier builds and across machines otherwise
   std::vector<char *> noslip_args;
   simd_request = SIMD_BASELINE;
+  prune_frac = PRUNE_DEFAULT;
   for (int iarg = 0; iarg < narg; iarg += 2) {
-    if (utils::strmatch(arg[iarg], "^simd$")) {
+    if (utils::strmatch(arg[iarg], "^prune$")) {
+      if (iarg + 2 > narg)
+        error->all(FLERR,
+                   "pair_style dmp/sph: keyword 'prune' needs a value: the margin of the pruned "
+                   "neighbour list as a fraction of h (default {}), or 'no'",
+                   PRUNE_DEFAULT);
+      if (strcmp(arg[iarg + 1], "no") == 0)
+        prune_frac = 0.0;
+      else {
+        prune_frac = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+        if (!(prune_frac > 0.0 && prune_frac < 1.0))
+          error->all(FLERR,
+                     "pair_style dmp/sph: prune {} must be a fraction of h in (0, 1) (the "
+                     "margin of the pruned neighbour list; default {}), or 'prune no' for "
+                     "LAMMPS's full list",
+                     arg[iarg + 1], PRUNE_DEFAULT);
+      }
+    } else if (utils::strmatch(arg[iarg], "^simd$")) {
       if (iarg + 2 > narg)
         error->all(FLERR,
                    "pair_style dmp/sph: keyword 'simd' needs a value: 'auto', 'baseline' (the "
@@ -218,8 +262,8 @@ void PairDMPSPH::settings(int narg, char **arg)
     } else
       error->all(FLERR,
                  "pair_style dmp/sph: unknown keyword '{}'; the keywords are 'noslip "
-                 "plain|mirror' and 'simd auto|baseline|avx2|avx512' (the SPH parameters go in "
-                 "'pair_coeff I J rho0 c0 mu h')",
+                 "plain|mirror', 'simd auto|baseline|avx2|avx512' and 'prune FRACTION|no' (the "
+                 "SPH parameters go in 'pair_coeff I J rho0 c0 mu h')",
                  arg[iarg]);
   }
   parse_noslip((int) noslip_args.size(), noslip_args.data(), false,
@@ -419,6 +463,100 @@ void PairDMPSPH::setup()
       } else if (cut[i][j] != uni_h || mu[i][j] != uni_mu)
         uniform = 0;
     }
+
+  // the pruned list's margin, from the smallest h of the pairs this style computes; none
+  // where it would not be below the skin (then LAMMPS's own list is as short)
+  double hmin = std::numeric_limits<double>::infinity();
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++)
+      if (computed[i][j]) hmin = std::min(hmin, cut[i][j]);
+  prune_delta = (prune_frac > 0.0 && std::isfinite(hmin)) ? prune_frac * hmin : 0.0;
+  if (prune_delta >= neighbor->skin) prune_delta = 0.0;
+  prune_ncalls = -1;
+  prune_stats[0] = prune_stats[1] = prune_stats[2] = 0.0;
+}
+
+/* ----------------------------------------------------------------------
+   the pruned list must be made again: LAMMPS built a new list (atom
+   indices, ghosts and pairs all change then), or an atom moved more than
+   PRUNE_MOVE prune_delta since the last prune. Ghosts count with their
+   own positions, which the forward communication has brought up to date.
+------------------------------------------------------------------------- */
+
+bool PairDMPSPH::prune_is_stale() const
+{
+  const int nall = atom->nlocal + atom->nghost;
+  if (prune_ncalls != neighbor->ncalls || nall != nall_prune) return true;
+  const int dim = domain->dimension;
+  const double limsq = PRUNE_MOVE * PRUNE_MOVE * prune_delta * prune_delta;
+  double **x = atom->x;
+  double movedsq = 0.0;
+  for (int i = 0; i < nall; i++) {
+    double dsq = 0.0;
+    for (int d = 0; d < dim; d++) {
+      const double dd = x[i][d] - prune_x[(bigint) i * dim + d];
+      dsq += dd * dd;
+    }
+    movedsq = std::max(movedsq, dsq);
+  }
+  return movedsq > limsq;
+}
+
+/* ----------------------------------------------------------------------
+   keep of LAMMPS's half list the pairs closer than h + prune_delta, in
+   its order, and remember where every atom was
+------------------------------------------------------------------------- */
+
+void PairDMPSPH::prune_list()
+{
+  const int nall = atom->nlocal + atom->nghost;
+  const int dim = domain->dimension;
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const int *type = atom->type;
+  double **x = atom->x;
+
+  bigint total = 0;
+  for (int ii = 0; ii < inum; ii++) total += list->numneigh[ilist[ii]];
+  if (total > nmax_prune_pairs) {
+    nmax_prune_pairs = total;
+    memory->destroy(prune_pairs);
+    memory->create(prune_pairs, nmax_prune_pairs, "pair:prune_pairs");
+  }
+  if (atom->nmax > nmax_prune) {
+    nmax_prune = atom->nmax;
+    memory->sfree(prune_firstneigh);
+    memory->destroy(prune_numneigh);
+    memory->destroy(prune_x);
+    prune_firstneigh =
+        (int **) memory->smalloc((bigint) nmax_prune * sizeof(int *), "pair:prune_firstneigh");
+    memory->create(prune_numneigh, nmax_prune, "pair:prune_numneigh");
+    memory->create(prune_x, (bigint) nmax_prune * 3, "pair:prune_x");
+  }
+
+  int *next = prune_pairs;
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const int itype = type[i];
+    const int *jlist = list->firstneigh[i];
+    const int jnum = list->numneigh[i];
+    prune_firstneigh[i] = next;
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      double rsq = 0.0;
+      for (int d = 0; d < dim; d++) rsq += (x[i][d] - x[j][d]) * (x[i][d] - x[j][d]);
+      const double reach = cut[itype][type[j]] + prune_delta;
+      if (rsq < reach * reach) *next++ = jlist[jj];
+    }
+    prune_numneigh[i] = (int) (next - prune_firstneigh[i]);
+  }
+  for (int i = 0; i < nall; i++)
+    for (int d = 0; d < dim; d++) prune_x[(bigint) i * dim + d] = x[i][d];
+  nall_prune = nall;
+  prune_ncalls = neighbor->ncalls;
+  prune_stats[0] += 1.0;
+  prune_stats[1] = (double) (next - prune_pairs);
+  prune_stats[2] = (double) total;
 }
 
 /* ----------------------------------------------------------------------
@@ -621,6 +759,7 @@ void PairDMPSPH::compute(int eflag, int vflag)
   ev_init(eflag, vflag);
   prepare_step();
   if (update->setupflag) check_overlaps();
+  if (prune_delta > 0.0 && prune_is_stale()) prune_list();
 
   const int newton = force->newton_pair;
   // tally per pair whenever LAMMPS asks for energy/virial: fdotr covers the
@@ -734,8 +873,10 @@ DMP_ALWAYS_INLINE void PairDMPSPH::eval_body()
   const double *const pk = packed;
   const int inum = list->inum;
   const int *ilist = list->ilist;
-  const int *numneigh = list->numneigh;
-  int **firstneigh = list->firstneigh;
+  // the pruned list where there is one (the same pairs within h, in the same order)
+  const bool pruned = prune_delta > 0.0;
+  const int *numneigh = pruned ? prune_numneigh : list->numneigh;
+  int **firstneigh = pruned ? prune_firstneigh : list->firstneigh;
 
   // the uniform case reads h, mu and the kernel factor once (set in setup())
   const double h_u = uni_h, cutsq_u = uni_h * uni_h, mu2_u = 2.0 * uni_mu, gf_u = uni_gf;
@@ -885,5 +1026,6 @@ void *PairDMPSPH::extract(const char *str, int &dim)
 double PairDMPSPH::memory_usage()
 {
   return Pair::memory_usage() + (double) nmax_packed * MAX_STRIDE * sizeof(double) +
-      mirror->memory_usage();
+      (double) nmax_prune * (sizeof(int *) + sizeof(int) + 3 * sizeof(double)) +
+      (double) nmax_prune_pairs * sizeof(int) + mirror->memory_usage();
 }

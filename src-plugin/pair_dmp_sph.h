@@ -61,6 +61,22 @@ class PairDMPSPH : public DMP::NoSlipPair {
   int simd_request, simd_path;
   int simd_logged;    // the choice was logged since the last pair_style line
 
+  // the inner list: LAMMPS's half list pruned to the pairs closer than h + prune_delta. It
+  // is pruned again when LAMMPS rebuilds its list or any atom (owned or ghost) has moved
+  // PRUNE_MOVE prune_delta since, before a pair left out could come within h: the loop
+  // then sees every interacting pair in LAMMPS's order, and the forces are bit for bit
+  // those of the full list (pair_style keyword 'prune', doc/pair_dmp_sph.md)
+  double prune_frac;             // prune_delta / (smallest h); 0: the full list
+  double prune_delta;            // set in setup(); 0 when off or not below the skin
+  int **prune_firstneigh;        // per atom i of the list, as LAMMPS's firstneigh
+  int *prune_numneigh;           // ... and numneigh
+  int *prune_pairs;              // storage of the pruned j's (with LAMMPS's special bits)
+  double *prune_x;               // positions at the last prune, owned + ghost
+  int nmax_prune, nall_prune;    // atoms the per-atom arrays hold; owned + ghost at the prune
+  bigint nmax_prune_pairs;       // j's prune_pairs holds
+  bigint prune_ncalls;           // neighbor->ncalls at the last prune (-1: none yet)
+  double prune_stats[3];         // prunes, pairs kept, pairs in LAMMPS's list (pvector)
+
   // per-atom packed copy of what the pair loop reads (owned + ghost),
   // refreshed once per step so the inner loop touches one cache line per j
   double *packed;
@@ -76,6 +92,8 @@ class PairDMPSPH : public DMP::NoSlipPair {
 
   void allocate();
   void prepare_step();
+  bool prune_is_stale() const;
+  void prune_list();
   void choose_simd_path();
   template <int DIM, int NEWTON, int UNIFORM, int MIRROR> void eval_path(bool);
   template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG> void eval_isa();

@@ -66,3 +66,12 @@ def tiny_geometry(tmp_path_factory):
 def tiny_scene(tiny_geometry):
     """The tiny scene as geometry.scene.load() gives it."""
     return scenes.load(tiny_geometry)
+
+
+@pytest.fixture(scope="session")
+def tiny_scene_close(tmp_path_factory):
+    """The tiny scene with the sticky particles started 2 dx apart (sticky_spacing 2, the
+    previous draw), inside the 4-2 reach: they clump at once, flow or not, which is what the
+    tests of the 4-2 forces' stiffness and of eps ordering the sizes in a few ms need."""
+    out = tmp_path_factory.mktemp("tiny_geometry_close")
+    return scenes.generate(out, "tiny", png=False, overrides={"sticky_spacing": 2.0})

@@ -205,18 +205,25 @@ def test_a_scene_of_another_format_is_refused(tmp_path):
         scenes_mod.load(tmp_path / "nothing")
 
 
-@pytest.mark.parametrize("preset", ["tiny", "small"])
-def test_sticky_particles_start_apart(scenes, preset):
-    """Every sticky particle starts on its own: no two closer than 2 dx (across the periodic
-    x boundary too), so the agglomerate analysis starts at mean size 1, as the paper's Fig. 4."""
+@pytest.mark.parametrize("preset", ["tiny", "small", "medium", "paper"])
+def test_sticky_particles_start_beyond_the_4_2_reach(scenes, preset):
+    """Every sticky particle starts beyond the 4-2 reach (3 r* = 3 dx) of every other, across
+    the periodic x boundary too: sqrt(10) dx apart at the closest, at the paper's 9.91%. So
+    nothing pulls them together before the flow brings them within reach (doc/
+    agglomeration.md), and the agglomerate analysis starts at mean size 1, as Fig. 4."""
     from analysis import agglomerates
     sc = scenes[preset]
     st = sc.type == contract.T_STICKY
     dx, lx = sc.lay["dx"], sc.lay["Lx"]
     pos = np.column_stack([sc.x[st], sc.y[st]])
     lo, hi = (0.0, -1.0), (lx, 1.0)
-    n, _ = agglomerates.label_agglomerates(pos, lo, hi, (True, False), 1.99 * dx)
-    assert n == len(pos) and sc.sticky_draw == "separated"
+    assert sc.sticky_draw == "spaced"
+    n, _ = agglomerates.label_agglomerates(pos, lo, hi, (True, False), 3.16 * dx)
+    assert n == len(pos)
+    n_close, _ = agglomerates.label_agglomerates(pos, lo, hi, (True, False), 3.17 * dx)
+    assert n_close < len(pos)                   # ... and sqrt(10) dx is the closest start
+    c = sc.counts()
+    assert abs(c["sticky"] - gp.SCENE_DEFAULTS["sticky_fraction"] * (c["fluid"] + c["sticky"])) <= 0.5
     # a plain random draw at the same fraction would put ~40% of them in pairs or larger
     rng = np.random.default_rng(0)
     fl = np.flatnonzero((sc.type == contract.T_STICKY) | (sc.type == contract.T_FLUID))
@@ -224,6 +231,29 @@ def test_sticky_particles_start_apart(scenes, preset):
     n_rnd, _ = agglomerates.label_agglomerates(np.column_stack([sc.x[rnd], sc.y[rnd]]), lo, hi,
                                                (True, False), 1.99 * dx)
     assert n_rnd < 0.9 * len(pos)
+
+
+@pytest.mark.parametrize("spacing, draw, closest", [(2.0, "separated", 2.0), (0.0, "random", 1.0)])
+def test_sticky_spacing_gives_the_closer_draws(spacing, draw, closest):
+    """sticky_spacing 2 is the previous scene's draw (2 dx sublattice, inside the 4-2 reach),
+    0 a plain random one, whose closest sticky pair are lattice neighbours."""
+    from scipy.spatial import cKDTree
+    p = gp.default_params("tiny")
+    p["sticky_spacing"] = spacing
+    sc = build.build(p, quiet=True)
+    assert sc.sticky_draw == draw
+    st = sc.type == contract.T_STICKY
+    d, _ = cKDTree(np.column_stack([sc.x[st], sc.y[st]])).query(
+        np.column_stack([sc.x[st], sc.y[st]]), k=2)
+    assert d[:, 1].min() / sc.lay["dx"] == pytest.approx(closest, rel=1e-6)
+
+
+@pytest.mark.parametrize("bad", [3.5, -1.0])
+def test_sticky_spacing_beyond_the_draws_is_refused(bad):
+    p = gp.default_params("tiny")
+    p["sticky_spacing"] = bad
+    with pytest.raises(gp.GeometryError, match=r"sticky_spacing = .*must lie in \[0, 3.162\] dx"):
+        build.build(p, quiet=True)
 
 
 def test_sticky_draw_falls_back_to_random_beyond_the_sublattice():

@@ -26,16 +26,18 @@ def _finite_frames(out):
     return frames
 
 
-def test_strongest_stickiness_of_the_paper(plugin_built, tiny_scene, tmp_path):
-    """eps = 2e-5 J (paper-equivalent, x (dx/1e-4)^2 = 64 at the tiny preset): the sticky
-    particles clump within 0.03 s and the run stays stable (fix dmp/sph's checks pass)."""
-    res = run_lmp(DECK, dict(geom=tiny_scene.folder, preset="tiny", time=0.03,
-                             eps=2e-5 * tiny_scene.eps_scale, out=tmp_path, nframes=3))
+def test_strongest_stickiness_of_the_paper(plugin_built, tiny_scene_close, tmp_path):
+    """eps = 2e-5 J (paper-equivalent, x (dx/1e-4)^2 = 64 at the tiny preset), the sticky
+    particles started 2 dx apart, inside the 4-2 reach (sticky_spacing 2): they clump within
+    0.03 s at the 4-2 forces' stiffest, and the run stays stable (fix dmp/sph's checks pass)."""
+    sc = tiny_scene_close
+    res = run_lmp(DECK, dict(geom=sc.folder, preset="tiny", time=0.03,
+                             eps=2e-5 * sc.eps_scale, out=tmp_path, nframes=3))
     s = summary(res.stdout, "VALVE")
-    assert s["atoms"] == tiny_scene.counts["total"] and s["n_outside"] == 0
+    assert s["atoms"] == sc.counts["total"] and s["n_outside"] == 0
     frames = _finite_frames(tmp_path)
     rows, _, _, _ = agglomerates.analyse(os.path.join(tmp_path, "valve.dump"),
-                                         **agglomerates.scene_options(tiny_scene, regions=False))
+                                         **agglomerates.scene_options(sc, regions=False))
     assert rows[0]["mean_size"] == 1.0 and rows[-1]["mean_size"] > 2.0, rows[-1]
     assert len(frames) >= 3
 
@@ -95,14 +97,16 @@ def test_restart_mid_cycle_continues_exactly(plugin_built, tiny_geometry, tiny_s
     # afresh (its pair sums run in another order), and its set-up forces see the solids'
     # end-of-step velocity where the straight run's saw the half-kicked one (the viscous
     # coupling and fix viscous depend on it). After 223 more steps of the default respa 4
-    # that leaves 2e-7 dx in positions and 5e-6 of the largest speed in velocities (measured;
-    # Verlet: 3e-9 dx and 1e-7), far below anything physical
-    dx = tiny_scene.dx
-    for key, scale, tol in (("x", dx, 2e-6), ("y", dx, 2e-6), ("vx", None, 5e-5),
-                            ("vy", None, 5e-5)):
+    # that leaves 2e-7 dx in positions and about 1e-8 m/s in velocities (measured: vx
+    # 8.3e-9 m/s, 1.5e-4 of the largest speed at 6 ms, 5.5e-5 m/s, and 2e-7 of the paper's
+    # 0.04 m/s), far below anything physical. (With the sticky particles started inside the 4-2 reach, before
+    # scene format 4, the largest speed was theirs, clumping at ~0.1 m/s.)
+    dx, vscale = tiny_scene.dx, 0.04
+    for key, scale, tol in (("x", dx, 2e-6), ("y", dx, 2e-6), ("vx", vscale, 1e-6),
+                            ("vy", vscale, 1e-6)):
         ref = a[-1][2][key]
-        scale = scale or np.max(np.abs(ref))
-        assert np.max(np.abs(ref - b[-1][2][key])) < tol * scale, (key, np.max(np.abs(ref - b[-1][2][key])) / scale)
+        diff = np.max(np.abs(ref - b[-1][2][key]))
+        assert diff < tol * scale, (key, diff / scale)
     assert not np.array_equal(a[-1][2]["vx"], a[0][2]["vx"])        # the flow did move
     sa, sb = read_series(str(tmp_path / "a")), read_series(str(tmp_path / "b"))
     # the continued piece writes its rows at the straight run's interval (nsteps/200 of the

@@ -39,20 +39,23 @@ def test_respa_keeps_the_driven_fluid_out_of_the_body(plugin_built, tmp_path):
 def half_cycles(plugin_built, tiny_geometry, tiny_scene, tmp_path_factory):
     """The first half of a compressed cycle (period 1.2 s: the leaflets keep the paper's
     damping per length and need the time to open) at Table 1's force, with Verlet and with 4
-    spring sub-steps per step."""
+    spring sub-steps per step. The flow alone (eps = 1e-16): with the sticky particles'
+    attraction on, the agglomerates that form in the flow make the two runs differ by chance
+    as much as by scheme (the largest opening by 20% at eps = 1e-6, 8% without)."""
     out = {}
     for respa in (1, 4):
         d = tmp_path_factory.mktemp(f"respa{respa}")
         run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.45, period=1.2,
-                           F=tiny_scene.F_table1, respa=respa, out=d, nframes=1))
+                           F=tiny_scene.F_table1, respa=respa, eps=1e-16, out=d, nframes=1))
         out[respa] = (d, read_series(str(d)))
     return out
 
 
 def test_respa_valve_follows_verlet(half_cycles, tiny_scene):
     """Valve 2 opens and valve 1 stays as with Verlet: each gap series within 10% of the
-    opening (RMS over the run; two sticky draws differ by 3%, doc/performance.md), the
-    largest opening within 20% (measured: 11%), the peak speed within 15%; each takes the step the deck's rule gives it."""
+    opening (RMS over the run; measured 8.4% and 7.6%), the largest opening within 20%
+    (measured: 7.8%), the peak speed within 15% (11%); each takes the step the deck's rule
+    gives it."""
     (d1, a), (d4, b) = half_cycles[1], half_cycles[4]
     excursion = np.max(np.abs(a["gap2"] - a["gap2"][0]))
     assert excursion > 0.2e-3  # the valve does open, so the comparison means something

@@ -11,6 +11,7 @@ import pytest
 
 from analysis import sweep, sweep_report
 from conftest import ROOT, mpi_env
+from geometry import scene as scenes
 from geometry.scene import load as load_scene
 
 
@@ -26,6 +27,9 @@ def _sweep(args, check=True):
 def tiny_sweep(plugin_built, tmp_path_factory):
     out = tmp_path_factory.mktemp("sweep")
     geom = tmp_path_factory.mktemp("geom")
+    # sticky particles started inside the 4-2 reach (sticky_spacing 2), so that eps shows in
+    # 0.03 s without a flow; the sweep reads a scene it finds in --geom
+    scenes.generate(geom, "tiny", png=False, overrides={"sticky_spacing": 2.0})
     args = ["--out", str(out), "--geom", str(geom), "--preset", "tiny", "--time", "0.03",
             "--eps", "1e-16", "1e-5", "--nframes", "4", "--jobs", "2", "--progress", "1"]
     res = _sweep(args)
@@ -51,7 +55,7 @@ def test_two_eps_sweep_writes_runs_figures_and_report(tiny_sweep):
         assert os.path.getsize(out / f"{stem}.csv") > 20
     ref = sweep_report.read_csv(out / "eps_1e-16" / "valve_agglomerates.csv")
     sticky = sweep_report.read_csv(out / "eps_1e-05" / "valve_agglomerates.csv")
-    # the separated draw: everyone alone at t = 0; no attraction keeps it so for 0.03 s
+    # the 2 dx draw: everyone alone at t = 0; no attraction keeps it so for 0.03 s
     assert sticky["mean_size"][0] == 1.0 and ref["mean_size"][-1] < 1.05
     # eps = 1e-5 J pulls the sticky particles together within 0.03 s
     assert sticky["mean_size"][-1] > 1.5
