@@ -9,8 +9,9 @@ the paper's Figure 3) and OUT/valve_summary.csv (cycle figures: net flow per cyc
 backflow fraction, maximum speed, gap ranges). With the deck's run record
 OUT/valve_run.txt (period, dt, the scene folder) it also writes the agglomerate series of
 the run, OUT/valve_agglomerates.csv, OUT/valve_sizes_all.csv and OUT/valve_agglomerates.png (mean and largest size
-against time, near the leaflets and elsewhere; analysis.agglomerates). --period overrides
-the record's period (3 s without a record).
+against time, near the leaflets and elsewhere; analysis.agglomerates) and the run's
+animation OUT/valve_cycle.gif (analysis.valve_animation). --period overrides the record's
+period (3 s without a record).
 """
 import argparse
 import csv
@@ -204,6 +205,9 @@ def main(argv=None):
                     agglomerates_final_largest=last["largest"],
                     agglomerates_final_mean_near=last["mean_near"],
                     agglomerates_final_mean_far=last["mean_far"])
+        # one animation of the run (fluid speed, solids, sticky particles by agglomerate size)
+        from analysis.valve_animation import animate
+        animate(a.out, scene=scene, dt=float(rec["dt"]) if "dt" in rec else None, quiet=True)
     with open(os.path.join(a.out, "valve_summary.csv"), "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["quantity", "value"])

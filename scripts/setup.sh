@@ -7,7 +7,7 @@ set -euo pipefail
 
 CACHE="${DMPVALVE_CACHE:-$HOME/.cache/dmpvalve}"
 PACKAGES=(lammps liblammps-dev openmpi-bin libopenmpi-dev python3-lammps python3-mdanalysis
-          python3-numpy python3-scipy python3-matplotlib python3-pytest python3-pyflakes
+          python3-numpy python3-scipy python3-matplotlib python3-pil python3-pytest python3-pyflakes
           googletest libgtest-dev cmake g++ make xz-utils dpkg-dev patch clang-format-14)
 
 log() { echo "[setup] $*"; }

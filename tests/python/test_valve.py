@@ -50,6 +50,10 @@ def test_one_compressed_cycle(plugin_built, tiny_geometry, tiny_scene, tmp_path)
     valve_plots.main([str(tmp_path)])
     for name in ("valve_series.png", "valve_velocity.png", "valve_agglomerates.png"):
         assert os.path.getsize(tmp_path / name) > 1000, name
+    # the animation: one GIF frame per dumped frame, small enough for a browser
+    from PIL import Image
+    gif = Image.open(tmp_path / "valve_cycle.gif")
+    assert gif.n_frames == len(frames) and os.path.getsize(tmp_path / "valve_cycle.gif") < 5e6
     agg = np.genfromtxt(tmp_path / "valve_agglomerates.csv", delimiter=",", names=True)
     assert len(agg) == len(frames) and agg["mean_size"][0] == 1.0
     assert np.all(agg["n_sticky"] == np.sum(frames[0][2]["type"] == tiny_scene.types["sticky"]))
