@@ -81,6 +81,9 @@ FixDMPSPH::FixDMPSPH(LAMMPS *lmp, int narg, char **arg) :
 {
   body_force = 0;
   fbody[0] = fbody[1] = fbody[2] = 0.0;
+  inner_groupbit = 1;    // group all
+  inner_group = "all";
+  inner_all = 1;
   int iarg = 3;
   while (iarg < narg) {
     if (strcmp(arg[iarg], "stationary") == 0) {
@@ -124,11 +127,27 @@ FixDMPSPH::FixDMPSPH(LAMMPS *lmp, int narg, char **arg) :
       for (int d = 0; d < 3; d++) fbody[d] = utils::numeric(FLERR, arg[iarg + 1 + d], false, lmp);
       body_force = 1;
       iarg += 4;
+    } else if (strcmp(arg[iarg], "inner") == 0) {
+      if (iarg + 2 > narg)
+        error->all(FLERR,
+                   "fix {} dmp/sph: keyword 'inner' needs a group ID: the atoms that feel "
+                   "forces on run_style respa's inner levels (e.g. 'inner sticky')",
+                   id);
+      const int igroup_inner = group->find(arg[iarg + 1]);
+      if (igroup_inner < 0)
+        error->all(FLERR,
+                   "fix {} dmp/sph: inner group '{}' does not exist; define it first (it names "
+                   "the atoms that feel forces on respa's inner levels, e.g. 'group sticky "
+                   "type 2'), or use 'inner all'",
+                   id, arg[iarg + 1]);
+      inner_groupbit = group->bitmask[igroup_inner];
+      inner_group = arg[iarg + 1];
+      iarg += 2;
     } else
       error->all(FLERR,
                  "fix {} dmp/sph: unknown keyword '{}'; the keywords are 'stationary', "
                  "'vest init|keep', 'density predict|halfstep', 'check N', 'maxdev X', "
-                 "'dtlimit error|warn|none' and 'force FX FY FZ'",
+                 "'dtlimit error|warn|none', 'force FX FY FZ' and 'inner GROUP'",
                  id, arg[iarg]);
   }
   if (body_force && stationary)
@@ -225,6 +244,16 @@ void FixDMPSPH::init()
     nlevels_respa = respa->nlevels;
     step_respa = respa->step;
   }
+  // which atoms of the group take the inner levels' kicks: all of them unless 'inner' left
+  // some out (then those are kicked on the outer level only)
+  bigint left_out = 0;
+  if (nlevels_respa > 1) {
+    const int *mask = atom->mask;
+    for (int i = 0; i < atom->nlocal; i++)
+      if ((mask[i] & groupbit) && !(mask[i] & inner_groupbit)) left_out++;
+    MPI_Allreduce(MPI_IN_PLACE, &left_out, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  }
+  inner_all = (left_out == 0);
   if (body_force && nlevels_respa > 0)
     error->all(FLERR,
                "fix {} dmp/sph: keyword 'force' works with run_style verlet only (under respa "
@@ -636,10 +665,15 @@ void FixDMPSPH::initial_integrate_respa(int /*vflag*/, int ilevel, int /*iloop*/
   if (stationary) return;
   const double dthalf = 0.5 * step_respa[ilevel] * force->ftm2v;
   const double dtdrift = (ilevel == 0) ? step_respa[0] : 0.0;
-  if (ilevel == outer)
+  if (ilevel == outer) {
     kick<VEST_SET>(dthalf, dtdrift);
-  else
+    // the atoms the inner levels leave out drift the whole outer step now: no inner force
+    // changes their velocity until the outer level kicks them again
+    if (!inner_all) drift_outer_only(step_respa[outer]);
+  } else if (inner_all)
     kick<VEST_ADD>(dthalf, dtdrift);
+  else
+    kick<VEST_ADD, 0, 1>(dthalf, dtdrift);
 }
 
 void FixDMPSPH::final_integrate_respa(int ilevel, int /*iloop*/)
@@ -650,8 +684,52 @@ void FixDMPSPH::final_integrate_respa(int ilevel, int /*iloop*/)
   const double dthalf = 0.5 * step_respa[ilevel] * force->ftm2v;
   if (ilevel == outer)
     kick<VEST_NONE>(dthalf, 0.0);
-  else
+  else if (inner_all)
     kick<VEST_ADD>(dthalf, 0.0);
+  else {
+    if (check_every > 0 && update->ntimestep % check_every == 0) check_inner_forces(ilevel);
+    kick<VEST_ADD, 0, 1>(dthalf, 0.0);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   'inner GROUP': x += dt v for the atoms of the fix's group outside it
+------------------------------------------------------------------------- */
+
+void FixDMPSPH::drift_outer_only(double dt)
+{
+  double **x = atom->x;
+  double **v = atom->v;
+  const int *mask = atom->mask;
+  const int dim = domain->dimension;
+  int nlocal = atom->nlocal;
+  if (igroup == atom->firstgroup) nlocal = atom->nfirst;
+  for (int i = 0; i < nlocal; i++)
+    if ((mask[i] & groupbit) && !(mask[i] & inner_groupbit))
+      for (int d = 0; d < dim; d++) x[i][d] += dt * v[i][d];
+}
+
+/* ----------------------------------------------------------------------
+   on an inner level, after its forces: an atom left out of the inner group
+   must feel none of them, or it would miss their kicks without a sign
+------------------------------------------------------------------------- */
+
+void FixDMPSPH::check_inner_forces(int ilevel)
+{
+  double **f = atom->f;
+  const int *mask = atom->mask;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(mask[i] & groupbit) || (mask[i] & inner_groupbit)) continue;
+    const double fsq = f[i][0] * f[i][0] + f[i][1] * f[i][1] + f[i][2] * f[i][2];
+    if (fsq != 0.0)
+      error->one(FLERR,
+                 "fix {} dmp/sph: atom {} (type {}) is not in the inner group '{}' but feels a "
+                 "force of {:.6g} on run_style respa level {} of {}, so it would miss that "
+                 "level's kicks; add its atoms to the group (the atoms with bonds or with a "
+                 "pair style on an inner level), or drop 'inner'",
+                 id, atom->tag[i], atom->type[i], inner_group, std::sqrt(fsq), ilevel + 1,
+                 nlevels_respa);
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -699,7 +777,7 @@ void FixDMPSPH::density_end(double dt)
    same kick, or left alone
 ------------------------------------------------------------------------- */
 
-template <int VEST, int BODY> void FixDMPSPH::kick(double dthalf, double dtdrift)
+template <int VEST, int BODY, int INNER> void FixDMPSPH::kick(double dthalf, double dtdrift)
 {
   double **x = atom->x;
   double **v = atom->v;
@@ -713,8 +791,10 @@ template <int VEST, int BODY> void FixDMPSPH::kick(double dthalf, double dtdrift
   int nlocal = atom->nlocal;
   if (igroup == atom->firstgroup) nlocal = atom->nfirst;
 
+  const int bits = INNER ? inner_groupbit : 0;    // INNER: the inner group's atoms only
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
+    if (INNER && !(mask[i] & bits)) continue;
     const double dtfm = dthalf / (rmass ? rmass[i] : mass[type[i]]);
     if (BODY) body_force_on(i, f, v, dim);    // 'force FX FY FZ', just before the kick reads f
     for (int d = 0; d < dim; d++) {

@@ -69,12 +69,21 @@ class FixDMPSPH : public Fix {
   int dt_warned;
   int nlevels_respa;     // run_style respa levels (0: verlet)
   double *step_respa;    // time step of each respa level
+  // 'inner GROUP': under respa only the atoms of this group (and of the fix's) take the
+  // kicks and drifts of the inner levels; the others, which feel no inner-level force, are
+  // kicked on the outer level and drift once per outer step. Checked every check_every
+  // steps: an atom outside it with an inner-level force stops the run
+  int inner_groupbit;
+  std::string inner_group;
+  int inner_all;    // the inner group holds every atom of the fix's group (the default)
 
   enum { VEST_SET, VEST_ADD, VEST_NONE };    // what a velocity kick does to vest
   void density_begin(double dt);
   void density_end(double dt);
-  template <int VEST, int BODY = 0> void kick(double dthalf, double dtdrift);
+  template <int VEST, int BODY = 0, int INNER = 0> void kick(double dthalf, double dtdrift);
   void add_body_force();
+  void drift_outer_only(double dt);
+  void check_inner_forces(int ilevel);
   void body_force_on(int i, double **f, double **v, int dim) const;
 
   std::vector<std::string> restart_ids;    // dmp/sph entries of a restart file read before us

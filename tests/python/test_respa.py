@@ -2,6 +2,7 @@
 pair styles under respa; inputs/valve.in -var respa N): conservation, no penetration, the same
 valve result as Verlet within the scheme's error, and the same run on 1 and 2 ranks."""
 import os
+import re
 
 import numpy as np
 
@@ -53,9 +54,11 @@ def half_cycles(plugin_built, tiny_geometry, tiny_scene, tmp_path_factory):
 
 def test_respa_valve_follows_verlet(half_cycles, tiny_scene):
     """Valve 2 opens and valve 1 stays as with Verlet: each gap series within 10% of the
-    opening (RMS over the run; measured 8.4% and 7.6%), the largest opening within 20%
-    (measured: 7.8%), the peak speed within 15% (11%); each takes the step the deck's rule
-    gives it."""
+    opening (RMS over the run; measured 3.1% and 6.3%), the largest opening within 20%
+    (6.8%), the median of the largest-speed series within 10% (3.2%); each takes the step the
+    deck's rule gives it. Not the peak speed, one particle's extreme: two respa runs that
+    differ only in round-off (-var respa_inner all and auto) already differ in it by 13%,
+    and in the gaps by 5-6.5% RMS, which bounds what this comparison can resolve."""
     (d1, a), (d4, b) = half_cycles[1], half_cycles[4]
     excursion = np.max(np.abs(a["gap2"] - a["gap2"][0]))
     assert excursion > 0.2e-3  # the valve does open, so the comparison means something
@@ -63,7 +66,7 @@ def test_respa_valve_follows_verlet(half_cycles, tiny_scene):
         diff = np.interp(a["time"], b["time"], b[g]) - a[g]
         assert np.sqrt(np.mean(diff ** 2)) < 0.1 * excursion, (g, diff)
     assert abs(b["gap2"].max() - a["gap2"].max()) < 0.2 * excursion
-    assert abs(b["vmax"].max() - a["vmax"].max()) < 0.15 * a["vmax"].max()
+    assert abs(np.median(b["vmax"]) - np.median(a["vmax"])) < 0.1 * np.median(a["vmax"])
     rec = [dict(ln.split() for ln in open(os.path.join(d, "valve_run.txt"))) for d in (d1, d4)]
     # each takes the deck's rule for its respa (at tiny both are the fluid's acoustic step:
     # the scaled springs are softer than that, doc/scaling.md)
@@ -114,3 +117,42 @@ def test_respa_same_on_1_and_2_ranks_newton_on_and_off(plugin_built, tmp_path, n
     a, b = runs
     for key in ("x", "y"):
         assert np.max(np.abs(a[key] - b[key])) < 1e-12 * np.max(np.abs(a[key])), key
+
+
+def test_respa_inner_group_follows_every_fluid_kick_to_round_off(plugin_built, tiny_geometry,
+                                                                  tiny_scene, tmp_path):
+    """fix dmp/sph 'inner sticky' (the deck's default under respa): the fluid that feels no
+    inner-level force takes no inner kicks and drifts the outer step at once. Against every
+    fluid particle kicked on every level (-var respa_inner all), 0.02 s of the tiny valve at
+    Table 1's force (square waveform, 1600 steps of respa 4): the same run to round-off
+    (measured 2e-11 dx in x, 2e-11 of the largest speed in v)."""
+    dumps = {}
+    for mode in ("all", "auto"):
+        out = tmp_path / mode
+        out.mkdir()
+        res = run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.02, period=0.04,
+                                 waveform="square", F=tiny_scene.F_table1, respa=4,
+                                 respa_inner=mode, out=out, nframes=1, dumpfmt="%.17g"))
+        dumps[mode] = read_frames(out / "valve.dump")[-1][2]
+        rec = dict(ln.split() for ln in open(out / "valve_run.txt"))
+        assert rec["respa_inner"] == ("sticky" if mode == "auto" else "all"), res.stdout[-1000:]
+    a, b = dumps["all"], dumps["auto"]
+    for key, scale in (("x", tiny_scene.dx), ("y", tiny_scene.dx), ("vx", None), ("vy", None)):
+        scale = scale or np.max(np.abs(a[key]))
+        assert np.max(np.abs(a[key] - b[key])) < 1e-9 * scale, key
+    assert np.max(np.abs(a["vx"])) > 0.01      # the flow moved: the comparison means something
+
+
+def test_respa_inner_group_that_misses_an_inner_force_stops(plugin_built, tiny_scene_close,
+                                                             tmp_path):
+    """The sticky particles feel dmp/lj42 on respa's inner level (started 2 dx apart, they
+    attract at once); an inner group without them would let them miss those kicks: the
+    fix's check stops the run and names the atom, the group and the level."""
+    res = run_lmp(DECK, dict(geom=tiny_scene_close.folder, preset="tiny", time=0.005,
+                             eps=1e-5 * tiny_scene_close.eps_scale, respa=4,
+                             respa_inner="no_inner", out=tmp_path, nframes=1), check=False)
+    out = res.stdout + res.stderr
+    assert res.returncode != 0
+    assert re.search(r"fix sph dmp/sph: atom \d+ \(type 2\) is not in the inner group "
+                     r"'no_inner' but feels a force of \S+ on run_style respa level 1 of 2", out), \
+        out[-2000:]

@@ -651,7 +651,8 @@ TEST_F(PairDeathTest, FixUnknownKeyword)
   EXPECT_LAMMPS_ERROR({"fix sph all dmp/sph bogus"},
                       "ERROR: fix sph dmp/sph: unknown keyword 'bogus'; the keywords are "
                       "'stationary', 'vest init\\|keep', 'density predict\\|halfstep', "
-                      "'check N', 'maxdev X', 'dtlimit error\\|warn\\|none' and 'force FX FY FZ'");
+                      "'check N', 'maxdev X', 'dtlimit error\\|warn\\|none', 'force FX FY FZ' "
+                      "and 'inner GROUP'");
 }
 
 TEST_F(PairDeathTest, FixCheckKeywords)
