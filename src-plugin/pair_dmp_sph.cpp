@@ -98,6 +98,10 @@ constexpr double PRUNE_DEFAULT = 0.04;
 // prune again before any atom has moved more than this fraction of the margin: a pair left
 // out was farther than h + delta and is then still farther than h + 0.1 delta
 constexpr double PRUNE_MOVE = 0.45;
+// two SPH particles closer than this fraction of h (0.1 dx at h = 2.5 dx) have paired: the
+// Lucy kernel's gradient vanishes at r = 0, so nothing parts them again (the pairing
+// instability of bell-shaped kernels); the prune counts such pairs and warns once per run
+constexpr double PAIRED = 0.04;
 
 bool cpu_has_avx2()
 {
@@ -150,11 +154,12 @@ PairDMPSPH::PairDMPSPH(LAMMPS *lmp) : NoSlipPair(lmp, "dmp/sph")
   nmax_prune = nall_prune = 0;
   nmax_prune_pairs = 0;
   prune_ncalls = -1;
-  // compute pair dmp/sph gives these: prunes, pairs kept, pairs in LAMMPS's list (sums
-  // over the ranks, of the last force call)
-  nextra = 3;
+  // compute pair dmp/sph gives these: prunes, pairs kept, pairs in LAMMPS's list, pairs
+  // closer than PAIRED h (sums over the ranks, at each rank's last prune)
+  nextra = 4;
   pvector = prune_stats;
-  prune_stats[0] = prune_stats[1] = prune_stats[2] = 0.0;
+  prune_stats[0] = prune_stats[1] = prune_stats[2] = prune_stats[3] = 0.0;
+  paired_warned = 0;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -473,7 +478,8 @@ void PairDMPSPH::setup()
   prune_delta = (prune_frac > 0.0 && std::isfinite(hmin)) ? prune_frac * hmin : 0.0;
   if (prune_delta >= neighbor->skin) prune_delta = 0.0;
   prune_ncalls = -1;
-  prune_stats[0] = prune_stats[1] = prune_stats[2] = 0.0;
+  prune_stats[0] = prune_stats[1] = prune_stats[2] = prune_stats[3] = 0.0;
+  paired_warned = 0;
 }
 
 /* ----------------------------------------------------------------------
@@ -535,6 +541,9 @@ void PairDMPSPH::prune_list()
   }
 
   int *next = prune_pairs;
+  bigint paired = 0;
+  int pi = -1, pj = -1;
+  double pr = 0.0;
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     const int itype = type[i];
@@ -545,10 +554,30 @@ void PairDMPSPH::prune_list()
       const int j = jlist[jj] & NEIGHMASK;
       double rsq = 0.0;
       for (int d = 0; d < dim; d++) rsq += (x[i][d] - x[j][d]) * (x[i][d] - x[j][d]);
-      const double reach = cut[itype][type[j]] + prune_delta;
+      const double h = cut[itype][type[j]];
+      const double reach = h + prune_delta;
       if (rsq < reach * reach) *next++ = jlist[jj];
+      if (rsq < PAIRED * PAIRED * h * h && has_eos[itype] && has_eos[type[j]]) {
+        if (paired == 0) {
+          pi = i;
+          pj = j;
+          pr = std::sqrt(rsq);
+        }
+        paired++;
+      }
     }
     prune_numneigh[i] = (int) (next - prune_firstneigh[i]);
+  }
+  prune_stats[3] = (double) paired;
+  if (paired > 0 && !paired_warned) {
+    paired_warned = 1;
+    error->warning(FLERR,
+                   "pair_style dmp/sph: {} pair(s) of SPH particles closer than {} h on MPI rank "
+                   "{} at step {} (atoms {} and {}, {:.3g} apart): they have paired, and the "
+                   "Lucy kernel, whose gradient vanishes at r = 0, will not part them again. "
+                   "Next to a solid this is the fluid held at the end of the 12-6 repulsion; "
+                   "see doc/pair_dmp_sph.md, 'Paired particles' (warned once per run)",
+                   paired, PAIRED, comm->me, update->ntimestep, atom->tag[pi], atom->tag[pj], pr);
   }
   for (int i = 0; i < nall; i++)
     for (int d = 0; d < dim; d++) prune_x[(bigint) i * dim + d] = x[i][d];

@@ -75,7 +75,8 @@ class PairDMPSPH : public DMP::NoSlipPair {
   int nmax_prune, nall_prune;    // atoms the per-atom arrays hold; owned + ghost at the prune
   bigint nmax_prune_pairs;       // j's prune_pairs holds
   bigint prune_ncalls;           // neighbor->ncalls at the last prune (-1: none yet)
-  double prune_stats[3];         // prunes, pairs kept, pairs in LAMMPS's list (pvector)
+  double prune_stats[4];         // prunes, pairs kept, pairs in LAMMPS's list, paired (pvector)
+  int paired_warned;             // this run's warning about paired particles was given
 
   // per-atom packed copy of what the pair loop reads (owned + ghost),
   // refreshed once per step so the inner loop touches one cache line per j

@@ -16,7 +16,8 @@ from test_sph_simd import BOXES
 STEPS = 300
 DUMP = ("write_dump all custom {path} id x y vx vy fx fy d_rho d_drho modify sort id "
         "format float %.17g\n")
-STATS = ("compute pst all pair dmp/sph\nthermo_style custom step c_pst[1] c_pst[2] c_pst[3]\n"
+STATS = ("compute pst all pair dmp/sph\nthermo_style custom step c_pst[1] c_pst[2] c_pst[3] "
+         "c_pst[4]\n"
          f"thermo {STEPS}\n")
 
 
@@ -25,7 +26,8 @@ def _run(tmp_path, box, noslip, prune, nprocs):
     deck, dump = tmp_path / f"{name}.in", tmp_path / f"{name}.dump"
     deck.write_text(box + f"pair_style dmp/sph noslip {noslip} prune {prune}\n" + STATS +
                     f"run {STEPS}\n" + DUMP.format(path=dump) +
-                    'print "PRUNE prunes=$(c_pst[1]) kept=$(c_pst[2]) listed=$(c_pst[3])"\n')
+                    'print "PRUNE prunes=$(c_pst[1]) kept=$(c_pst[2]) listed=$(c_pst[3]) '
+                    'paired=$(c_pst[4])"\n')
     res = run_lmp(str(deck), nprocs=nprocs, timeout=300)
     return read_dump(dump), summary(res.stdout, "PRUNE")
 
@@ -74,3 +76,23 @@ def test_bad_prune_value_stops(plugin_built, tmp_path, value, expect):
     out = res.stdout + res.stderr
     assert res.returncode != 0 and expect in out, out[-2000:]
     assert "Loop time" not in out
+
+
+def test_paired_particles_are_counted_and_warned_once(plugin_built, tmp_path):
+    """Two SPH particles 0.01 h apart (above the set-up overlap check's 0.001 h) have paired:
+    the prune counts them (compute pair dmp/sph, 4th value) and warns once per run, naming
+    both atoms; the box without them counts none (the other tests' runs)."""
+    from sph_box import FIXES, SETUP
+    deck = tmp_path / "paired.in"
+    deck.write_text(SETUP + "create_atoms 1 single 5.25e-5 5e-5 0.0 units box\n"
+                    "set group all d_rho 1056\n" + FIXES + STATS.replace(f"thermo {STEPS}", "thermo 10")
+                    + "run 20\n" + 'print "PAIRED n=$(c_pst[4])"\n')
+    res = run_lmp(str(deck), timeout=120)
+    assert summary(res.stdout, "PAIRED")["n"] == 1
+    warnings = [ln for ln in res.stdout.splitlines() if "closer than 0.04 h" in ln]
+    assert len(warnings) == 1 and "(atoms 1 and 401, 2.5e-06 apart)" in warnings[0], warnings
+
+
+def test_box_without_pairs_counts_none(runs):
+    _, default = runs[("0.04", 1)]
+    assert default["paired"] == 0
