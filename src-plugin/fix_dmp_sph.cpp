@@ -666,14 +666,16 @@ void FixDMPSPH::initial_integrate_respa(int /*vflag*/, int ilevel, int /*iloop*/
   const double dthalf = 0.5 * step_respa[ilevel] * force->ftm2v;
   const double dtdrift = (ilevel == 0) ? step_respa[0] : 0.0;
   if (ilevel == outer) {
-    kick<VEST_SET>(dthalf, dtdrift);
     // the atoms the inner levels leave out drift the whole outer step now: no inner force
     // changes their velocity until the outer level kicks them again
-    if (!inner_all) drift_outer_only(step_respa[outer]);
+    if (inner_all)
+      kick<VEST_SET>(dthalf, dtdrift);
+    else
+      kick<VEST_SET, 0, KICK_OUTER_DRIFT>(dthalf, dtdrift, step_respa[outer]);
   } else if (inner_all)
     kick<VEST_ADD>(dthalf, dtdrift);
   else
-    kick<VEST_ADD, 0, 1>(dthalf, dtdrift);
+    kick<VEST_ADD, 0, KICK_INNER_ONLY>(dthalf, dtdrift);
 }
 
 void FixDMPSPH::final_integrate_respa(int ilevel, int /*iloop*/)
@@ -688,25 +690,8 @@ void FixDMPSPH::final_integrate_respa(int ilevel, int /*iloop*/)
     kick<VEST_ADD>(dthalf, 0.0);
   else {
     if (check_every > 0 && update->ntimestep % check_every == 0) check_inner_forces(ilevel);
-    kick<VEST_ADD, 0, 1>(dthalf, 0.0);
+    kick<VEST_ADD, 0, KICK_INNER_ONLY>(dthalf, 0.0);
   }
-}
-
-/* ----------------------------------------------------------------------
-   'inner GROUP': x += dt v for the atoms of the fix's group outside it
-------------------------------------------------------------------------- */
-
-void FixDMPSPH::drift_outer_only(double dt)
-{
-  double **x = atom->x;
-  double **v = atom->v;
-  const int *mask = atom->mask;
-  const int dim = domain->dimension;
-  int nlocal = atom->nlocal;
-  if (igroup == atom->firstgroup) nlocal = atom->nfirst;
-  for (int i = 0; i < nlocal; i++)
-    if ((mask[i] & groupbit) && !(mask[i] & inner_groupbit))
-      for (int d = 0; d < dim; d++) x[i][d] += dt * v[i][d];
 }
 
 /* ----------------------------------------------------------------------
@@ -774,10 +759,13 @@ void FixDMPSPH::density_end(double dt)
 /* ----------------------------------------------------------------------
    v += dthalf f/m, then x += dtdrift v (dtdrift 0: no drift); vest is set
    to v + 2 dthalf f/m (the velocity at the end of the step), given the
-   same kick, or left alone
+   same kick, or left alone. With 'inner GROUP' under respa: KICK_INNER_ONLY
+   kicks the group's atoms only; KICK_OUTER_DRIFT kicks all and lets those
+   outside the group drift dtdrift_out instead of dtdrift
 ------------------------------------------------------------------------- */
 
-template <int VEST, int BODY, int INNER> void FixDMPSPH::kick(double dthalf, double dtdrift)
+template <int VEST, int BODY, int INNER>
+void FixDMPSPH::kick(double dthalf, double dtdrift, double dtdrift_out)
 {
   double **x = atom->x;
   double **v = atom->v;
@@ -791,17 +779,18 @@ template <int VEST, int BODY, int INNER> void FixDMPSPH::kick(double dthalf, dou
   int nlocal = atom->nlocal;
   if (igroup == atom->firstgroup) nlocal = atom->nfirst;
 
-  const int bits = INNER ? inner_groupbit : 0;    // INNER: the inner group's atoms only
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    if (INNER && !(mask[i] & bits)) continue;
+    const bool in_inner = (mask[i] & inner_groupbit) != 0;
+    if (INNER == KICK_INNER_ONLY && !in_inner) continue;
+    const double drift = (INNER == KICK_OUTER_DRIFT && !in_inner) ? dtdrift_out : dtdrift;
     const double dtfm = dthalf / (rmass ? rmass[i] : mass[type[i]]);
     if (BODY) body_force_on(i, f, v, dim);    // 'force FX FY FZ', just before the kick reads f
     for (int d = 0; d < dim; d++) {
       if (VEST == VEST_SET) vest[i][d] = v[i][d] + 2.0 * dtfm * f[i][d];
       if (VEST == VEST_ADD) vest[i][d] += dtfm * f[i][d];
       v[i][d] += dtfm * f[i][d];
-      if (dtdrift != 0.0) x[i][d] += dtdrift * v[i][d];
+      if (drift != 0.0) x[i][d] += drift * v[i][d];
     }
   }
 }

@@ -77,12 +77,13 @@ class FixDMPSPH : public Fix {
   std::string inner_group;
   int inner_all;    // the inner group holds every atom of the fix's group (the default)
 
-  enum { VEST_SET, VEST_ADD, VEST_NONE };    // what a velocity kick does to vest
+  enum { VEST_SET, VEST_ADD, VEST_NONE };                  // what a velocity kick does to vest
+  enum { KICK_ALL, KICK_INNER_ONLY, KICK_OUTER_DRIFT };    // which atoms, under 'inner'
   void density_begin(double dt);
   void density_end(double dt);
-  template <int VEST, int BODY = 0, int INNER = 0> void kick(double dthalf, double dtdrift);
+  template <int VEST, int BODY = 0, int INNER = KICK_ALL>
+  void kick(double dthalf, double dtdrift, double dtdrift_out = 0.0);
   void add_body_force();
-  void drift_outer_only(double dt);
   void check_inner_forces(int ilevel);
   void body_force_on(int i, double **f, double **v, int dim) const;
 
