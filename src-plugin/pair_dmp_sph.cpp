@@ -102,6 +102,12 @@ constexpr double PRUNE_MOVE = 0.45;
 // Lucy kernel's gradient vanishes at r = 0, so nothing parts them again (the pairing
 // instability of bell-shaped kernels); the prune counts such pairs and warns once per run
 constexpr double PAIRED = 0.04;
+// a core must leave particles at their rest spacing untouched: its radius stays below this
+// fraction of the spacing the mass and rho0 give (0.5 dx, the valve's, is well inside)
+constexpr double CORE_MAX_SPACING = 0.8;
+// the core's force k (rc - r) del/r is taken with r at least this fraction of rc, so that two
+// particles on top of each other get a finite push instead of 0/0
+constexpr double CORE_RMIN = 1e-6;
 
 bool cpu_has_avx2()
 {
@@ -136,6 +142,9 @@ PairDMPSPH::PairDMPSPH(LAMMPS *lmp) : NoSlipPair(lmp, "dmp/sph")
   rho0 = c0 = tait_b = nullptr;
   has_eos = nullptr;
   rho0_ij = c0_ij = mu = cut = gradfac = nullptr;
+  core_rc = core_w2 = nullptr;
+  core_frac = 0.0;
+  uni_core_rc = uni_core_w2 = 0.0;
   uniform = 0;
   uni_h = uni_mu = uni_gf = 0.0;
   no_sph_fix = 0;
@@ -156,9 +165,9 @@ PairDMPSPH::PairDMPSPH(LAMMPS *lmp) : NoSlipPair(lmp, "dmp/sph")
   prune_ncalls = -1;
   // compute pair dmp/sph gives these: prunes, pairs kept, pairs in LAMMPS's list, pairs
   // closer than PAIRED h (sums over the ranks, at each rank's last prune)
-  nextra = 4;
+  nextra = 5;
   pvector = prune_stats;
-  prune_stats[0] = prune_stats[1] = prune_stats[2] = prune_stats[3] = 0.0;
+  for (double &v : prune_stats) v = 0.0;
   paired_warned = 0;
 }
 
@@ -183,6 +192,8 @@ PairDMPSPH::~PairDMPSPH()
     memory->destroy(mu);
     memory->destroy(cut);
     memory->destroy(gradfac);
+    memory->destroy(core_rc);
+    memory->destroy(core_w2);
     memory->destroy(computed);
   }
 }
@@ -204,6 +215,8 @@ void PairDMPSPH::allocate()
   memory->create(mu, n + 1, n + 1, "pair:mu");
   memory->create(cut, n + 1, n + 1, "pair:cut");
   memory->create(gradfac, n + 1, n + 1, "pair:gradfac");
+  memory->create(core_rc, n + 1, n + 1, "pair:core_rc");
+  memory->create(core_w2, n + 1, n + 1, "pair:core_w2");
   memory->create(computed, n + 1, n + 1, "pair:computed");
   for (int i = 0; i <= n; i++) {
     rho0[i] = c0[i] = tait_b[i] = 0.0;
@@ -212,6 +225,7 @@ void PairDMPSPH::allocate()
       setflag[i][j] = 0;
       computed[i][j] = 0;
       rho0_ij[i][j] = c0_ij[i][j] = mu[i][j] = cut[i][j] = gradfac[i][j] = 0.0;
+      core_rc[i][j] = core_w2[i][j] = 0.0;
     }
   }
 }
@@ -227,8 +241,26 @@ void PairDMPSPH::settings(int narg, char **arg)
   std::vector<char *> noslip_args;
   simd_request = SIMD_BASELINE;
   prune_frac = PRUNE_DEFAULT;
+  core_frac = 0.0;
   for (int iarg = 0; iarg < narg; iarg += 2) {
-    if (utils::strmatch(arg[iarg], "^prune$")) {
+    if (utils::strmatch(arg[iarg], "^core$")) {
+      if (iarg + 2 > narg)
+        error->all(FLERR,
+                   "pair_style dmp/sph: keyword 'core' needs a value: the radius of the core "
+                   "repulsion between SPH particles as a fraction of h (the valve: 0.2, 0.5 dx "
+                   "at h = 2.5 dx), or 'no' (the default)");
+      if (strcmp(arg[iarg + 1], "no") == 0)
+        core_frac = 0.0;
+      else {
+        core_frac = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+        if (!(core_frac > 0.0 && core_frac < 1.0))
+          error->all(FLERR,
+                     "pair_style dmp/sph: core {} must be a fraction of h in (0, 1) (the radius "
+                     "of the core repulsion; the valve uses 0.2, 0.5 dx at h = 2.5 dx), or "
+                     "'core no'",
+                     arg[iarg + 1]);
+      }
+    } else if (utils::strmatch(arg[iarg], "^prune$")) {
       if (iarg + 2 > narg)
         error->all(FLERR,
                    "pair_style dmp/sph: keyword 'prune' needs a value: the margin of the pruned "
@@ -267,8 +299,8 @@ void PairDMPSPH::settings(int narg, char **arg)
     } else
       error->all(FLERR,
                  "pair_style dmp/sph: unknown keyword '{}'; the keywords are 'noslip "
-                 "plain|mirror', 'simd auto|baseline|avx2|avx512' and 'prune FRACTION|no' (the "
-                 "SPH parameters go in 'pair_coeff I J rho0 c0 mu h')",
+                 "plain|mirror', 'simd auto|baseline|avx2|avx512', 'prune FRACTION|no' and "
+                 "'core FRACTION|no' (the SPH parameters go in 'pair_coeff I J rho0 c0 mu h')",
                  arg[iarg]);
   }
   parse_noslip((int) noslip_args.size(), noslip_args.data(), false,
@@ -433,6 +465,12 @@ double PairDMPSPH::init_one(int i, int j)
                    i, j);
 
   gradfac[i][j] = gradfac[j][i] = DMP::lucy_gradfac(domain->dimension, cut[i][j]);
+  // the core's stiffness: omega = c0/h for the pair, the acoustic frequency the time step
+  // already resolves (fix dmp/sph checks dt against h/c0), so the core adds no limit of its own
+  const double c0_pair = std::max(c0[i], c0[j]);
+  core_rc[i][j] = core_rc[j][i] = core_frac * cut[i][j];
+  core_w2[i][j] = core_w2[j][i] = core_frac > 0.0 ? (c0_pair / cut[i][j]) * (c0_pair / cut[i][j])
+                                                  : 0.0;
   cut[j][i] = cut[i][j];
   mu[j][i] = mu[i][j];
   rho0_ij[j][i] = rho0_ij[i][j];
@@ -465,7 +503,9 @@ void PairDMPSPH::setup()
         uni_h = cut[i][j];
         uni_mu = mu[i][j];
         uni_gf = gradfac[i][j];
-      } else if (cut[i][j] != uni_h || mu[i][j] != uni_mu)
+        uni_core_rc = core_rc[i][j];
+        uni_core_w2 = core_w2[i][j];
+      } else if (cut[i][j] != uni_h || mu[i][j] != uni_mu || core_w2[i][j] != uni_core_w2)
         uniform = 0;
     }
 
@@ -478,7 +518,7 @@ void PairDMPSPH::setup()
   prune_delta = (prune_frac > 0.0 && std::isfinite(hmin)) ? prune_frac * hmin : 0.0;
   if (prune_delta >= neighbor->skin) prune_delta = 0.0;
   prune_ncalls = -1;
-  prune_stats[0] = prune_stats[1] = prune_stats[2] = prune_stats[3] = 0.0;
+  for (double &v : prune_stats) v = 0.0;
   paired_warned = 0;
 }
 
@@ -541,7 +581,10 @@ void PairDMPSPH::prune_list()
   }
 
   int *next = prune_pairs;
-  bigint paired = 0;
+  // with newton off a pair across two ranks is in both ranks' lists: half a pair each
+  const int nlocal = atom->nlocal;
+  const bool newton = force->newton_pair;
+  double paired = 0.0, in_core = 0.0;
   int pi = -1, pj = -1;
   double pr = 0.0;
   for (int ii = 0; ii < inum; ii++) {
@@ -557,27 +600,36 @@ void PairDMPSPH::prune_list()
       const double h = cut[itype][type[j]];
       const double reach = h + prune_delta;
       if (rsq < reach * reach) *next++ = jlist[jj];
+      const double share = (newton || j < nlocal) ? 1.0 : 0.5;
+      const double rc = core_rc[itype][type[j]];
+      if (rsq < rc * rc) in_core += share;
       if (rsq < PAIRED * PAIRED * h * h && has_eos[itype] && has_eos[type[j]]) {
-        if (paired == 0) {
+        if (paired == 0.0) {
           pi = i;
           pj = j;
           pr = std::sqrt(rsq);
         }
-        paired++;
+        paired += share;
       }
     }
     prune_numneigh[i] = (int) (next - prune_firstneigh[i]);
   }
-  prune_stats[3] = (double) paired;
-  if (paired > 0 && !paired_warned) {
+  prune_stats[3] = paired;
+  prune_stats[4] = in_core;
+  if (paired > 0.0 && !paired_warned) {
     paired_warned = 1;
     error->warning(FLERR,
                    "pair_style dmp/sph: {} pair(s) of SPH particles closer than {} h on MPI rank "
                    "{} at step {} (atoms {} and {}, {:.3g} apart): they have paired, and the "
                    "Lucy kernel, whose gradient vanishes at r = 0, will not part them again. "
-                   "Next to a solid this is the fluid held at the end of the 12-6 repulsion; "
-                   "see doc/pair_dmp_sph.md, 'Paired particles' (warned once per run)",
-                   paired, PAIRED, comm->me, update->ntimestep, atom->tag[pi], atom->tag[pj], pr);
+                   "Next to a solid this is the fluid pressed into a pocket of the 12-6 "
+                   "repulsion; {} (see doc/pair_dmp_sph.md, 'Paired particles'; warned once "
+                   "per run)",
+                   (bigint) std::ceil(paired), PAIRED, comm->me, update->ntimestep, atom->tag[pi],
+                   atom->tag[pj], pr,
+                   core_frac > 0.0 ? "the core is on, so they were pushed together harder than "
+                                     "it holds: check the time step and the forces"
+                                   : "pair_style dmp/sph's keyword 'core 0.2' keeps them apart");
   }
   for (int i = 0; i < nall; i++)
     for (int d = 0; d < dim; d++) prune_x[(bigint) i * dim + d] = x[i][d];
@@ -651,6 +703,14 @@ void PairDMPSPH::check_spacing(int t)
                "uses more than {} (the paper: h = 2.5 dx). Check the mass ({}), rho0 (mass per "
                "volume, in the units of the mass) and h (a distance, not a multiple of dx)",
                t, t, h, h / dx_lo, t, dim, dx_lo, mass_lo[t], r0, H_MAX_SPACINGS, rule);
+  if (core_frac * h >= CORE_MAX_SPACING * dx_lo)
+    error->all(FLERR,
+               "pair_style dmp/sph: core {} gives type {} a core radius {:.6g} = {:.3g} of its "
+               "particle spacing {:.6g} (h = {:.6g}): the core would push apart particles at "
+               "their rest spacing. Give a core below {} spacings, 'core {:.3g}' or less (the "
+               "valve: core 0.2 at h = 2.5 dx, 0.5 dx)",
+               core_frac, t, core_frac * h, core_frac * h / dx_lo, dx_lo, h, CORE_MAX_SPACING,
+               0.5 * CORE_MAX_SPACING * dx_lo / h);
 }
 
 /* ----------------------------------------------------------------------
@@ -909,6 +969,7 @@ DMP_ALWAYS_INLINE void PairDMPSPH::eval_body()
 
   // the uniform case reads h, mu and the kernel factor once (set in setup())
   const double h_u = uni_h, cutsq_u = uni_h * uni_h, mu2_u = 2.0 * uni_mu, gf_u = uni_gf;
+  const double rc_u = uni_core_rc, w2_u = uni_core_w2;
 
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
@@ -918,6 +979,8 @@ DMP_ALWAYS_INLINE void PairDMPSPH::eval_body()
     const double *cut_i = cut[itype];
     const double *mu_i = mu[itype];
     const double *gf_i = gradfac[itype];
+    const double *rc_i = core_rc[itype];
+    const double *w2_i = core_w2[itype];
 
     double xi[DIM], ui[DIM], uvi[DIM], fi[DIM];
     for (int d = 0; d < DIM; d++) {
@@ -947,7 +1010,8 @@ DMP_ALWAYS_INLINE void PairDMPSPH::eval_body()
       if (rsq >= cutsq_ij) continue;
 
       const double h = UNIFORM ? h_u : cut_i[jtype];
-      const double dh = h - std::sqrt(rsq);
+      const double r = std::sqrt(rsq);
+      const double dh = h - r;
       const double wfd = (UNIFORM ? gf_u : gf_i[jtype]) * dh * dh;
 
       double dv[DIM], dvv[DIM], vdotr = 0.0;
@@ -957,7 +1021,15 @@ DMP_ALWAYS_INLINE void PairDMPSPH::eval_body()
         vdotr += dv[d] * del[d];
       }
       const double m_j = pj[L::M];
-      const double fpress = -m_i * m_j * (press_i + pj[L::P]) * wfd;
+      double fpress = -m_i * m_j * (press_i + pj[L::P]) * wfd;
+      // the core (rc = 0 without it: never taken); rare, so a branch
+      const double rc = UNIFORM ? rc_u : rc_i[jtype];
+      double ecore = 0.0;
+      if (r < rc) {
+        const double k = (UNIFORM ? w2_u : w2_i[jtype]) * m_i * m_j / (m_i + m_j);
+        fpress += k * (rc - r) / std::max(r, CORE_RMIN * rc);
+        if (EVFLAG) ecore = 0.5 * k * (rc - r) * (rc - r);
+      }
       const double fvisc = (UNIFORM ? mu2_u : 2.0 * mu_i[jtype]) * mr_i * pj[L::MR] * wfd;
 
       double fij[3] = {0.0, 0.0, 0.0};
@@ -973,7 +1045,7 @@ DMP_ALWAYS_INLINE void PairDMPSPH::eval_body()
         drho[j] += m_i * vw;
       }
       if (EVFLAG)
-        ev_tally_xyz(i, j, nlocal, NEWTON, 0.0, 0.0, fij[0], fij[1], fij[2], del[0], del[1],
+        ev_tally_xyz(i, j, nlocal, NEWTON, ecore, 0.0, fij[0], fij[1], fij[2], del[0], del[1],
                      DIM == 3 ? del[DIM - 1] : 0.0);
     }
     for (int d = 0; d < DIM; d++) f[i][d] += fi[d];

@@ -54,6 +54,14 @@ class PairDMPSPH : public DMP::NoSlipPair {
 
   int no_sph_fix;    // no fix dmp/sph at all: warn when a run starts
 
+  // the core (keyword 'core'): a repulsion k (rc - r) between two SPH particles closer than
+  // rc = core_frac h, with k = (c0/h)^2 m_i m_j/(m_i + m_j). The Lucy kernel's pressure
+  // force fades below h/3 and vanishes at r = 0, so without it two particles pressed
+  // together (into one pocket of a particle wall) merge for good (doc/pair_dmp_sph.md)
+  double core_frac;                   // rc / h; 0: no core
+  double **core_rc, **core_w2;        // per type pair: rc and (c0/h)^2 (0: no core)
+  double uni_core_rc, uni_core_w2;    // their common values when uniform
+
   // which compiled copy of the pair loop runs: the one for the baseline
   // x86-64 the plugin is built for, or one for a newer instruction set,
   // chosen per rank at init (simd_request from 'simd auto|baseline|avx2|avx512')
@@ -75,7 +83,7 @@ class PairDMPSPH : public DMP::NoSlipPair {
   int nmax_prune, nall_prune;    // atoms the per-atom arrays hold; owned + ghost at the prune
   bigint nmax_prune_pairs;       // j's prune_pairs holds
   bigint prune_ncalls;           // neighbor->ncalls at the last prune (-1: none yet)
-  double prune_stats[4];         // prunes, pairs kept, pairs in LAMMPS's list, paired (pvector)
+  double prune_stats[5];         // prunes, kept, in LAMMPS's list, paired, in the core (pvector)
   int paired_warned;             // this run's warning about paired particles was given
 
   // per-atom packed copy of what the pair loop reads (owned + ghost),

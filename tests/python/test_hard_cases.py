@@ -42,6 +42,21 @@ def test_strongest_stickiness_of_the_paper(plugin_built, tiny_scene_close, tmp_p
     assert len(frames) >= 3
 
 
+def test_table1_force_square_waveform_pairs_fluid_without_the_core(plugin_built, tiny_scene,
+                                                                   tmp_path):
+    """The same case without dmp/sph's core (-var core no, the paper's SPH alone): fluid
+    pressed into the pockets between the solids' particles merges in pairs (measured: the
+    first at 0.031 s, 15 pairs closer than 0.1 dx at 0.1 s, 32 at 0.3 s), which the core of
+    the case above prevents; dmp/sph counts and warns of them."""
+    sc = tiny_scene
+    res = run_lmp(DECK, dict(geom=sc.folder, preset="tiny", time=0.12, period=0.4,
+                             F=sc.F_table1, waveform="square", out=tmp_path, nframes=2,
+                             core="no"))
+    s = summary(res.stdout, "VALVE")
+    assert s["paired"] > 0 and s["in_core"] == 0, s
+    assert "pair(s) of SPH particles closer than 0.04 h" in res.stdout
+
+
 def test_table1_force_square_waveform_closes_valve_1(plugin_built, tiny_scene, tmp_path):
     """Table 1's F (0.064 N/m per tiny-preset particle, 5 x the calibrated default) as a square
     waveform, 0.3 s: section 1 closes valve 1 by reverse pressure and opens valve 2; the
@@ -53,6 +68,10 @@ def test_table1_force_square_waveform_closes_valve_1(plugin_built, tiny_scene, t
                              F=sc.F_table1, waveform="square", out=tmp_path, nframes=10))
     s = summary(res.stdout, "VALVE")
     assert s["atoms"] == sc.counts["total"]
+    # the fluid pressed against the solids: with dmp/sph's core (the deck's default, 0.5 dx)
+    # no two fluid particles have merged, while the core holds some pairs apart (measured:
+    # 35 at 0.3 s); without it 32 pairs have merged by then (the test above)
+    assert s["paired"] == 0 and s["in_core"] > 0, s
     series = read_series(str(tmp_path))
     dx = sc.dx
     gap0 = sc.meta["layout"]["gap"]                   # the tips' rest gap, centre to centre
