@@ -63,6 +63,30 @@ def eps_for_run(eps, how, scene):
     return eps * scene.eps_scale if how == "mass" else eps
 
 
+def eps_wall_option(text):
+    """--eps-wall: 'none' (no sticky-leaflet attraction, the paper's model), 'same' (the
+    run's own eps, the in-vitro contrast) or a paper-equivalent strength in J per m."""
+    if text in ("none", "same"):
+        return text
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"--eps-wall {text!r} is not 'none', 'same' or a strength in J per m") from None
+    if not value > 0.0:
+        raise argparse.ArgumentTypeError(
+            f"--eps-wall {text!r} must be > 0 (or 'none' for no attraction to the leaflets)")
+    return value
+
+
+def eps_wall_for_run(option, eps_run, how, scene):
+    """The deck's eps_wall for a run: None (the deck's default, 0), the run's eps, or the
+    paper-equivalent value scaled as eps is."""
+    if option == "none":
+        return None
+    return eps_run if option == "same" else eps_for_run(option, how, scene)
+
+
 class Run:
     """One eps of the sweep: its folder, command and state."""
 
@@ -72,6 +96,9 @@ class Run:
         self.eps_run = eps_for_run(eps, args.eps_scale, scene)
         self.folder = os.path.join(args.out, eps_label(eps))
         self.params = dict(params, eps=eps, eps_run=self.eps_run)
+        self.eps_wall_run = eps_wall_for_run(args.eps_wall, self.eps_run, args.eps_scale, scene)
+        if self.eps_wall_run is not None:      # absent for the paper's model: as before
+            self.params.update(eps_wall=args.eps_wall, eps_wall_run=self.eps_wall_run)
         self.time = args.time
         self.proc = None
         self.t_start = None
@@ -84,6 +111,8 @@ class Run:
         variables = dict(geom=geom, preset=args.preset, seed=args.seed, eps=repr(self.eps_run),
                          time=repr(args.time), period=repr(args.period), nframes=args.nframes,
                          out=self.folder)
+        if self.eps_wall_run is not None:
+            variables["eps_wall"] = repr(self.eps_wall_run)
         variables.update(dict(args.var))    # the last --var of a name wins
         self.cmd = lmp.command(self.deck, variables, nprocs=args.np, lmp=args.lmp,
                                log=self.log, screen="none", mpirun=args.mpirun)
@@ -270,13 +299,16 @@ def parse_args(argv):
     ap = argparse.ArgumentParser(prog="python3 -m analysis.sweep",
                                  description="The eps sweep of inputs/valve.in (resumable).")
     ap.add_argument("--out", required=True, help="sweep folder (one subfolder per eps)")
-    ap.add_argument("--preset", default="tiny", choices=("tiny", "small", "paper"))
+    ap.add_argument("--preset", default="tiny", choices=("tiny", "small", "medium", "paper"))
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--geom", help="scene folder (default build/valve/PRESET-sSEED)")
     ap.add_argument("--eps", type=positive, nargs="+", default=list(DEFAULT_EPS),
                     help="paper-equivalent eps values, J per m (default: %(default)s)")
     ap.add_argument("--eps-scale", choices=("mass", "none"), default="mass",
                     help="eps_run = eps (dx/1e-4)^2 (mass, default) or eps (none)")
+    ap.add_argument("--eps-wall", type=eps_wall_option, default="none",
+                    help="4-2 attraction sticky-leaflet: none (default, the paper's model), "
+                         "same (each run's eps) or a paper-equivalent value (scaled as eps)")
     ap.add_argument("--time", type=positive, default=6.0, help="simulated time per run (s)")
     ap.add_argument("--period", type=positive, default=3.0, help="contraction cycle (s)")
     ap.add_argument("--nframes", type=int, default=30, help="dump frames per run")
@@ -300,7 +332,8 @@ def parse_args(argv):
                  f"np={a.np}, nframes={a.nframes})")
     if len(set(a.eps)) != len(a.eps):
         ap.error(f"--eps lists a value twice: {a.eps}")
-    reserved = {"eps", "time", "period", "nframes", "out", "geom", "preset", "seed", "dmp_root"}
+    reserved = {"eps", "eps_wall", "time", "period", "nframes", "out", "geom", "preset", "seed",
+                "dmp_root"}
     clash = reserved & {k for k, _ in a.var}
     if clash:
         ap.error(f"--var {sorted(clash)[0]}=...: set it with its own option (--{sorted(clash)[0]})")

@@ -96,6 +96,9 @@ def test_failing_run_is_recorded_and_the_sweep_exits_1(plugin_built, tiny_sweep,
     (["--var", "eps=1"], "set it with its own option"),
     (["--var", "novalue"], "NAME=VALUE"),
     (["--jobs", "0"], "--jobs and --np must be >= 1"),
+    (["--eps-wall", "sticky"], "is not 'none', 'same' or a strength"),
+    (["--eps-wall", "0"], "must be > 0"),
+    (["--var", "eps_wall=1e-6"], "set it with its own option"),
 ])
 def test_bad_arguments(bad, msg, tmp_path, capsys):
     with pytest.raises(SystemExit):
@@ -146,3 +149,19 @@ def test_claims_fail_where_the_series_does_not_have_them():
     assert verdicts["Mean size levels off in time"] == "**no**"
     assert verdicts["Larger agglomerates near the leaflets"] == "**no**"
     assert res["onset_lo"] == 1e-16 and res["onset_hi"] == 1e-10
+
+
+@pytest.mark.parametrize("option, expect", [("none", None), ("same", 64e-6), (2e-6, 128e-6)])
+def test_eps_wall_reaches_the_deck_scaled_as_eps(tiny_scene, tmp_path, option, expect):
+    """--eps-wall same gives each run its own (scaled) eps as eps_wall, a number is scaled
+    as eps is (x (dx/1e-4)^2 = 64 at tiny), none leaves the deck's 0 and the run's
+    parameters as they were (so finished sweeps of the paper's model are still recognised)."""
+    args = sweep.parse_args(["--out", str(tmp_path), "--eps", "1e-6"] +
+                            ["--eps-wall", str(option)])
+    run = sweep.Run(1e-6, args, str(tmp_path / "geom"), {"preset": "tiny"}, tiny_scene)
+    if expect is None:
+        assert "eps_wall" not in run.params and "eps_wall" not in run.cmd
+    else:
+        assert run.params["eps_wall_run"] == pytest.approx(expect)
+        i = run.cmd.index("eps_wall")
+        assert run.cmd[i - 1] == "-var" and float(run.cmd[i + 1]) == pytest.approx(expect)
