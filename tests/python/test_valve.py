@@ -97,3 +97,29 @@ def test_dumps_end_at_the_last_step(plugin_built, tiny_geometry, tiny_scene, tmp
         frames = read_frames(tmp_path / name)
         assert [f[0] for f in frames] == want, name
         assert len(frames[-1][2]["id"]) == tiny_scene.counts["total"]
+
+
+@pytest.mark.parametrize("extra, rule", [({}, "acoustic"), ({"dt": 1e-5}, "user"),
+                                         ({"respa": 1}, "acoustic")])
+def test_run_record_holds_every_time_step_limit(plugin_built, tiny_geometry, tiny_scene,
+                                                tmp_path, extra, rule):
+    """valve_run.txt gives each term's 1/omega, omega x the step it takes, the stiffest and
+    the rule that set dt; the values are the formulas' on the scene's numbers (computed here
+    from valve.params.in, not from the deck)."""
+    run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=1e-4, out=tmp_path, **extra))
+    rec = dict(ln.rstrip("\n").split(" ", 1) for ln in open(tmp_path / "valve_run.txt"))
+    lim = dict(kv.split("=") for kv in rec["dt_limits"].split())
+    w = dict(kv.split("=") for kv in rec["omega_step"].split())
+    v = tiny_scene.value
+    dt, respa = float(rec["dt"]), int(rec["respa"])
+    expect = {"ac": v("h") / v("c0"),
+              "sp": 1.0 / math.sqrt(12.0 * v("Kb_leaf") / v("mass_solid")),
+              "fsi": 1.0 / math.sqrt(18.0 * v("Krep") / (2 ** (1 / 3) * v("rstar_fsi") ** 2)
+                                     / v("mass"))}
+    for k, val in expect.items():
+        assert float(lim[k]) == pytest.approx(val, rel=1e-3), k
+    assert float(w["ac"]) == pytest.approx(dt / expect["ac"], rel=1e-2)
+    assert float(w["sp"]) == pytest.approx(dt / respa / expect["sp"], rel=1e-2)
+    assert rec["dt_rule"] == rule
+    stiffest = max(w, key=lambda k: float(w[k]))
+    assert rec["dt_stiffest"] == stiffest
