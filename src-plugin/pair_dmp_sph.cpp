@@ -584,6 +584,7 @@ void PairDMPSPH::prune_list()
   // with newton off a pair across two ranks is in both ranks' lists: half a pair each
   const int nlocal = atom->nlocal;
   const bool newton = force->newton_pair;
+  const bool core = core_frac > 0.0;
   double paired = 0.0, in_core = 0.0;
   int pi = -1, pj = -1;
   double pr = 0.0;
@@ -600,16 +601,16 @@ void PairDMPSPH::prune_list()
       const double h = cut[itype][type[j]];
       const double reach = h + prune_delta;
       if (rsq < reach * reach) *next++ = jlist[jj];
-      const double share = (newton || j < nlocal) ? 1.0 : 0.5;
-      const double rc = core_rc[itype][type[j]];
-      if (rsq < rc * rc) in_core += share;
+      // rare: the share of a pair is only worked out when one is counted
+      if (core && rsq < core_rc[itype][type[j]] * core_rc[itype][type[j]])
+        in_core += (newton || j < nlocal) ? 1.0 : 0.5;
       if (rsq < PAIRED * PAIRED * h * h && has_eos[itype] && has_eos[type[j]]) {
         if (paired == 0.0) {
           pi = i;
           pj = j;
           pr = std::sqrt(rsq);
         }
-        paired += share;
+        paired += (newton || j < nlocal) ? 1.0 : 0.5;
       }
     }
     prune_numneigh[i] = (int) (next - prune_firstneigh[i]);
@@ -854,23 +855,25 @@ void PairDMPSPH::compute(int eflag, int vflag)
   // tally per pair whenever LAMMPS asks for energy/virial: fdotr covers the
   // global virial only, per-atom virials (compute stress/atom) need the tally
   const bool ev = evflag;
+  // the core's copies of the loop only when it is on: without it the loop is what it was
+  const bool core = core_frac > 0.0;
   const int use_mirror = (noslip == NOSLIP_MIRROR);
   // clang-format off
   if (domain->dimension == 2) {
     if (newton) {
-      if (uniform) { if (use_mirror) eval_path<2,1,1,1>(ev); else eval_path<2,1,1,0>(ev); }
-      else         { if (use_mirror) eval_path<2,1,0,1>(ev); else eval_path<2,1,0,0>(ev); }
+      if (uniform) { if (use_mirror) eval_path<2,1,1,1>(ev, core); else eval_path<2,1,1,0>(ev, core); }
+      else         { if (use_mirror) eval_path<2,1,0,1>(ev, core); else eval_path<2,1,0,0>(ev, core); }
     } else {
-      if (uniform) { if (use_mirror) eval_path<2,0,1,1>(ev); else eval_path<2,0,1,0>(ev); }
-      else         { if (use_mirror) eval_path<2,0,0,1>(ev); else eval_path<2,0,0,0>(ev); }
+      if (uniform) { if (use_mirror) eval_path<2,0,1,1>(ev, core); else eval_path<2,0,1,0>(ev, core); }
+      else         { if (use_mirror) eval_path<2,0,0,1>(ev, core); else eval_path<2,0,0,0>(ev, core); }
     }
   } else {
     if (newton) {
-      if (uniform) { if (use_mirror) eval_path<3,1,1,1>(ev); else eval_path<3,1,1,0>(ev); }
-      else         { if (use_mirror) eval_path<3,1,0,1>(ev); else eval_path<3,1,0,0>(ev); }
+      if (uniform) { if (use_mirror) eval_path<3,1,1,1>(ev, core); else eval_path<3,1,1,0>(ev, core); }
+      else         { if (use_mirror) eval_path<3,1,0,1>(ev, core); else eval_path<3,1,0,0>(ev, core); }
     } else {
-      if (uniform) { if (use_mirror) eval_path<3,0,1,1>(ev); else eval_path<3,0,1,0>(ev); }
-      else         { if (use_mirror) eval_path<3,0,0,1>(ev); else eval_path<3,0,0,0>(ev); }
+      if (uniform) { if (use_mirror) eval_path<3,0,1,1>(ev, core); else eval_path<3,0,1,0>(ev, core); }
+      else         { if (use_mirror) eval_path<3,0,0,1>(ev, core); else eval_path<3,0,0,0>(ev, core); }
     }
   }
   // clang-format on
@@ -913,42 +916,51 @@ void PairDMPSPH::check_overlaps()
 
 /* ---------------------------------------------------------------------- */
 
-// the one branch on evflag, outside the loop; then the copy this rank runs
+// the branches on evflag and the core, outside the loop; then the copy this rank runs
 template <int DIM, int NEWTON, int UNIFORM, int MIRROR>
-void PairDMPSPH::eval_path(const bool evflag_)
+void PairDMPSPH::eval_path(const bool evflag_, const bool core_)
 {
-  if (evflag_)
-    eval_isa<DIM, NEWTON, UNIFORM, MIRROR, 1>();
-  else
-    eval_isa<DIM, NEWTON, UNIFORM, MIRROR, 0>();
+  if (evflag_) {
+    if (core_)
+      eval_isa<DIM, NEWTON, UNIFORM, MIRROR, 1, 1>();
+    else
+      eval_isa<DIM, NEWTON, UNIFORM, MIRROR, 1, 0>();
+  } else {
+    if (core_)
+      eval_isa<DIM, NEWTON, UNIFORM, MIRROR, 0, 1>();
+    else
+      eval_isa<DIM, NEWTON, UNIFORM, MIRROR, 0, 0>();
+  }
 }
 
-template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG> void PairDMPSPH::eval_isa()
+template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG, int CORE>
+void PairDMPSPH::eval_isa()
 {
 #if DMP_SIMD_X86
-  if (simd_path == SIMD_AVX512) return eval_avx512<DIM, NEWTON, UNIFORM, MIRROR, EVFLAG>();
-  if (simd_path == SIMD_AVX2) return eval_avx2<DIM, NEWTON, UNIFORM, MIRROR, EVFLAG>();
+  if (simd_path == SIMD_AVX512) return eval_avx512<DIM, NEWTON, UNIFORM, MIRROR, EVFLAG, CORE>();
+  if (simd_path == SIMD_AVX2) return eval_avx2<DIM, NEWTON, UNIFORM, MIRROR, EVFLAG, CORE>();
 #endif
-  eval_body<DIM, NEWTON, UNIFORM, MIRROR, EVFLAG>();    // the baseline copy, inlined here
+  eval_body<DIM, NEWTON, UNIFORM, MIRROR, EVFLAG, CORE>();    // the baseline copy, inlined here
 }
 
 #if DMP_SIMD_X86
-template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG>
+template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG, int CORE>
 DMP_TARGET_AVX2 void PairDMPSPH::eval_avx2()
 {
-  eval_body<DIM, NEWTON, UNIFORM, MIRROR, EVFLAG>();
+  eval_body<DIM, NEWTON, UNIFORM, MIRROR, EVFLAG, CORE>();
 }
 
-template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG>
+template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG, int CORE>
 DMP_TARGET_AVX512 void PairDMPSPH::eval_avx512()
 {
-  eval_body<DIM, NEWTON, UNIFORM, MIRROR, EVFLAG>();
+  eval_body<DIM, NEWTON, UNIFORM, MIRROR, EVFLAG, CORE>();
 }
 #endif
 
 // EVFLAG is a template parameter so that the loop of ordinary steps holds no
-// call to ev_tally_xyz, across which the per-i values would be spilled
-template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG>
+// call to ev_tally_xyz, across which the per-i values would be spilled; CORE so
+// that a loop without the core holds none of its work
+template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG, int CORE>
 DMP_ALWAYS_INLINE void PairDMPSPH::eval_body()
 {
   using L = Layout<DIM, MIRROR>;
@@ -1022,10 +1034,10 @@ DMP_ALWAYS_INLINE void PairDMPSPH::eval_body()
       }
       const double m_j = pj[L::M];
       double fpress = -m_i * m_j * (press_i + pj[L::P]) * wfd;
-      // the core (rc = 0 without it: never taken); rare, so a branch
-      const double rc = UNIFORM ? rc_u : rc_i[jtype];
+      // the core: few pairs are inside it, so a branch
+      const double rc = CORE ? (UNIFORM ? rc_u : rc_i[jtype]) : 0.0;
       double ecore = 0.0;
-      if (r < rc) {
+      if (CORE && r < rc) {
         const double k = (UNIFORM ? w2_u : w2_i[jtype]) * m_i * m_j / (m_i + m_j);
         fpress += k * (rc - r) / std::max(r, CORE_RMIN * rc);
         if (EVFLAG) ecore = 0.5 * k * (rc - r) * (rc - r);

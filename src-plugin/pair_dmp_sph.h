@@ -104,11 +104,11 @@ class PairDMPSPH : public DMP::NoSlipPair {
   bool prune_is_stale() const;
   void prune_list();
   void choose_simd_path();
-  template <int DIM, int NEWTON, int UNIFORM, int MIRROR> void eval_path(bool);
-  template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG> void eval_isa();
-  template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG> void eval_avx2();
-  template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG> void eval_avx512();
-  template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG> void eval_body();
+  template <int DIM, int NEWTON, int UNIFORM, int MIRROR> void eval_path(bool, bool);
+  template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG, int CORE> void eval_isa();
+  template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG, int CORE> void eval_avx2();
+  template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG, int CORE> void eval_avx512();
+  template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG, int CORE> void eval_body();
   void report_bad_density();
   void check_overlaps();
   void find_type_masses();

@@ -108,7 +108,8 @@ def test_auto_takes_the_fastest_path_the_cpu_runs(plugin_built, tmp_path, simd):
      "pair_style dmp/sph: simd value 'sse9' is not 'auto', 'baseline', 'avx2' or 'avx512'"),
     ("pair_style dmp/sph noslip mirror simd", "keyword 'simd' needs a value"),
     ("pair_style dmp/sph fast", "unknown keyword 'fast'; the keywords are 'noslip "
-     "plain|mirror', 'simd auto|baseline|avx2|avx512' and 'prune FRACTION|no'"),
+     "plain|mirror', 'simd auto|baseline|avx2|avx512', 'prune FRACTION|no' and 'core "
+     "FRACTION|no'"),
 ])
 def test_bad_simd_keyword_stops(plugin_built, tmp_path, line, expect):
     deck = tmp_path / "bad.in"
