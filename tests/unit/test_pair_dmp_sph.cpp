@@ -19,6 +19,7 @@
 #include <gtest/gtest.h>
 #include <mpi.h>
 
+#include <algorithm>
 #include <cmath>
 #include <ostream>
 #include <string>
@@ -336,6 +337,7 @@ struct TwoBody {
   double rho[2];
   bool newton;
   bool mirror;
+  double core;    // pair_style keyword 'core' (fraction of h); 0: none
 };
 
 void PrintTo(const TwoBody &c, std::ostream *os)
@@ -353,9 +355,10 @@ TEST_P(PairTwoBody, MatchesHandCalculation)
   for (int k = 0; k < 2; k++)
     L.command(fmt::format("create_atoms {} single {} {} {} units box", c.type[k], g17(c.x[k][0]),
                           g17(c.x[k][1]), g17(c.x[k][2])));
+  const std::string core = c.core > 0.0 ? fmt::format(" core {}", g17(c.core)) : "";
   L.commands({fmt::format("mass 1 {}", g17(mass_of(c.dim, 1))),
               fmt::format("mass 2 {}", g17(mass_of(c.dim, 2))),
-              c.mirror ? "pair_style dmp/sph noslip mirror" : "pair_style dmp/sph"});
+              (c.mirror ? "pair_style dmp/sph noslip mirror" : "pair_style dmp/sph") + core});
   L.commands(coeff_commands(c.uniform));
   L.command("neighbor 5e-5 bin");
   if (c.mirror)
@@ -398,9 +401,18 @@ TEST_P(PairTwoBody, MatchesHandCalculation)
   const double press = -m[0] * m[1] * (p[0] / (c.rho[0] * c.rho[0]) + p[1] / (c.rho[1] * c.rho[1]));
   const double visc = 2.0 * pc.mu * m[0] * m[1] / (c.rho[0] * c.rho[1]);
   const double vfac = c.mirror ? 2.0 : 1.0;
+  // the core: k (rc - r) along r_ij inside rc = core h, k = (c0/h)^2 m_i m_j/(m_i + m_j)
+  // with c0 the larger of the two types' sound speeds
+  double fcore = 0.0;
+  if (c.core > 0.0 && r < c.core * h) {
+    const double c0 = std::max(coeff_of(c.uniform, c.type[0], c.type[0]).c0,
+                               coeff_of(c.uniform, c.type[1], c.type[1]).c0);
+    const double k = (c0 / h) * (c0 / h) * m[0] * m[1] / (m[0] + m[1]);
+    fcore = k * (c.core * h - r) / r;
+  }
   double fexp[3], fscale = 0.0;
   for (int d = 0; d < 3; d++) {
-    fexp[d] = press * F * rij[d] + visc * F * vfac * vij[d];
+    fexp[d] = press * F * rij[d] + visc * F * vfac * vij[d] + fcore * rij[d];
     fscale += fexp[d] * fexp[d];
   }
   fscale = std::sqrt(fscale);
@@ -483,7 +495,23 @@ static std::vector<TwoBody> all_twobody()
   t = base2, t.name = "2d_mirror_wall_newton_off", t.uniform = false, t.type[1] = 2;
   t.rho[1] = 1190.0, t.mirror = true, t.newton = false;
   out.push_back(t);
+  // inside the core (r = 0.4 dx, rc = 0.5 dx of the 1 1 pair, 0.55 dx of the 1 2 pair): the
+  // core's force on top of pressure and viscosity, unequal masses and sound speeds
+  t = base2, t.name = "2d_core_uniform", t.core = 0.2, t.x[1][0] = 4.24e-4, t.x[1][1] = 5.32e-4;
+  out.push_back(t);
+  t = base2, t.name = "2d_core_pertype_two_types", t.core = 0.2, t.uniform = false;
+  t.type[1] = 2, t.rho[1] = 1190.0, t.x[1][0] = 4.24e-4, t.x[1][1] = 5.32e-4;
+  out.push_back(t);
+  t = base2, t.name = "2d_core_pertype_newton_off", t.core = 0.2, t.uniform = false;
+  t.type[1] = 2, t.rho[1] = 1190.0, t.x[1][0] = 4.24e-4, t.x[1][1] = 5.32e-4, t.newton = false;
+  out.push_back(t);
+  // the core on, the pair outside it: the plain SPH force
+  t = base2, t.name = "2d_core_outside", t.core = 0.2;
+  out.push_back(t);
   t = base3, t.name = "3d_uniform_same_type";
+  out.push_back(t);
+  t = base3, t.name = "3d_core_pertype_two_types", t.core = 0.2, t.uniform = false;
+  t.type[1] = 2, t.rho[1] = 1190.0, t.x[1][0] = 3.24e-4, t.x[1][1] = 3.74e-4, t.x[1][2] = 3.2e-4;
   out.push_back(t);
   t = base3, t.name = "3d_pertype_two_types", t.uniform = false, t.type[1] = 2;
   t.rho[1] = 1190.0;
