@@ -566,8 +566,8 @@ TEST_F(PairDeathTest, PairStyleUnknownKeyword)
   base();
   EXPECT_LAMMPS_ERROR({"pair_style dmp/sph bogus"},
                       "ERROR: pair_style dmp/sph: unknown keyword 'bogus'; the keywords are "
-                      "'noslip plain\\|mirror', 'simd auto\\|baseline\\|avx2\\|avx512' and "
-                      "'prune FRACTION\\|no'");
+                      "'noslip plain\\|mirror', 'simd auto\\|baseline\\|avx2\\|avx512', "
+                      "'prune FRACTION\\|no' and 'core FRACTION\\|no'");
 }
 
 TEST_F(PairDeathTest, PairStyleBadSimdValue)
