@@ -247,7 +247,7 @@ void PairDMPSPH::settings(int narg, char **arg)
       if (iarg + 2 > narg)
         error->all(FLERR,
                    "pair_style dmp/sph: keyword 'core' needs a value: the radius of the core "
-                   "repulsion between SPH particles as a fraction of h (the valve: 0.2, 0.5 dx "
+                   "repulsion between SPH particles as a fraction of h (the valve: 0.1, 0.25 dx "
                    "at h = 2.5 dx), or 'no' (the default)");
       if (strcmp(arg[iarg + 1], "no") == 0)
         core_frac = 0.0;
@@ -256,7 +256,7 @@ void PairDMPSPH::settings(int narg, char **arg)
         if (!(core_frac > 0.0 && core_frac < 1.0))
           error->all(FLERR,
                      "pair_style dmp/sph: core {} must be a fraction of h in (0, 1) (the radius "
-                     "of the core repulsion; the valve uses 0.2, 0.5 dx at h = 2.5 dx), or "
+                     "of the core repulsion; the valve uses 0.1, 0.25 dx at h = 2.5 dx), or "
                      "'core no'",
                      arg[iarg + 1]);
       }
@@ -630,7 +630,7 @@ void PairDMPSPH::prune_list()
                    atom->tag[pj], pr,
                    core_frac > 0.0 ? "the core is on, so they were pushed together harder than "
                                      "it holds: check the time step and the forces"
-                                   : "pair_style dmp/sph's keyword 'core 0.2' keeps them apart");
+                                   : "pair_style dmp/sph's keyword 'core 0.1' keeps them apart");
   }
   for (int i = 0; i < nall; i++)
     for (int d = 0; d < dim; d++) prune_x[(bigint) i * dim + d] = x[i][d];
@@ -709,7 +709,7 @@ void PairDMPSPH::check_spacing(int t)
                "pair_style dmp/sph: core {} gives type {} a core radius {:.6g} = {:.3g} of its "
                "particle spacing {:.6g} (h = {:.6g}): the core would push apart particles at "
                "their rest spacing. Give a core below {} spacings, 'core {:.3g}' or less (the "
-               "valve: core 0.2 at h = 2.5 dx, 0.5 dx)",
+               "valve: core 0.1 at h = 2.5 dx, 0.25 dx)",
                core_frac, t, core_frac * h, core_frac * h / dx_lo, dx_lo, h, CORE_MAX_SPACING,
                0.5 * CORE_MAX_SPACING * dx_lo / h);
 }

@@ -68,9 +68,9 @@ def test_table1_force_square_waveform_closes_valve_1(plugin_built, tiny_scene, t
                              F=sc.F_table1, waveform="square", out=tmp_path, nframes=10))
     s = summary(res.stdout, "VALVE")
     assert s["atoms"] == sc.counts["total"]
-    # the fluid pressed against the solids: with dmp/sph's core (the deck's default, 0.5 dx)
+    # the fluid pressed against the solids: with dmp/sph's core (the deck's default, 0.25 dx)
     # no two fluid particles have merged, while the core holds some pairs apart (measured:
-    # 35 at 0.3 s); without it 32 pairs have merged by then (the test above)
+    # 15 at 0.3 s); without it 32 pairs have merged by then (the test above)
     assert s["paired"] == 0 and s["in_core"] > 0, s
     series = read_series(str(tmp_path))
     dx = sc.dx

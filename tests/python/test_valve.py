@@ -107,9 +107,11 @@ def test_run_record_holds_every_time_step_limit(plugin_built, tiny_geometry, tin
     the rule that set dt; the values are the formulas' on the scene's numbers (computed here
     from valve.params.in, not from the deck)."""
     run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=1e-4, out=tmp_path, **extra))
-    rec = dict(ln.rstrip("\n").split(" ", 1) for ln in open(tmp_path / "valve_run.txt"))
-    lim = dict(kv.split("=") for kv in rec["dt_limits"].split())
-    w = dict(kv.split("=") for kv in rec["omega_step"].split())
+    # one "key value" per line, as every reader of the record assumes
+    rec = dict(ln.split() for ln in open(tmp_path / "valve_run.txt"))
+    terms = ("ac", "visc", "sp", "fsi", "lj42")
+    lim = {k: rec[f"dt_limit_{k}"] for k in terms}
+    w = {k: rec[f"omega_step_{k}"] for k in terms}
     v = tiny_scene.value
     dt, respa = float(rec["dt"]), int(rec["respa"])
     expect = {"ac": v("h") / v("c0"),
