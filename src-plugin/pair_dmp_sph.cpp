@@ -103,7 +103,7 @@ constexpr double PRUNE_MOVE = 0.45;
 // instability of bell-shaped kernels); the prune counts such pairs and warns once per run
 constexpr double PAIRED = 0.04;
 // a core must leave particles at their rest spacing untouched: its radius stays below this
-// fraction of the spacing the mass and rho0 give (0.5 dx, the valve's, is well inside)
+// fraction of the spacing the mass and rho0 give (the valve's 0.25 dx is well inside)
 constexpr double CORE_MAX_SPACING = 0.8;
 // the core's force k (rc - r) del/r is taken with r at least this fraction of rc, so that two
 // particles on top of each other get a finite push instead of 0/0
@@ -242,41 +242,34 @@ void PairDMPSPH::settings(int narg, char **arg)
   simd_request = SIMD_BASELINE;
   prune_frac = PRUNE_DEFAULT;
   core_frac = 0.0;
+  // 'prune' and 'core' both take a fraction of h in (0, 1), or 'no' (0): one parser, with
+  // what the value is, its usual value and what 'no' means in its messages
+  auto fraction_or_no = [&](int iarg, const char *what, const std::string &usual,
+                            const char *no_means) {
+    const char *key = arg[iarg];
+    if (iarg + 2 > narg)
+      error->all(FLERR,
+                 "pair_style dmp/sph: keyword '{}' needs a value: {} as a fraction of h ({}), "
+                 "or 'no' {}",
+                 key, what, usual, no_means);
+    if (strcmp(arg[iarg + 1], "no") == 0) return 0.0;
+    const double value = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+    if (!(value > 0.0 && value < 1.0))
+      error->all(FLERR,
+                 "pair_style dmp/sph: {} {} must be a fraction of h in (0, 1) ({}; {}), or "
+                 "'{} no' {}",
+                 key, arg[iarg + 1], what, usual, key, no_means);
+    return value;
+  };
   for (int iarg = 0; iarg < narg; iarg += 2) {
     if (utils::strmatch(arg[iarg], "^core$")) {
-      if (iarg + 2 > narg)
-        error->all(FLERR,
-                   "pair_style dmp/sph: keyword 'core' needs a value: the radius of the core "
-                   "repulsion between SPH particles as a fraction of h (the valve: 0.1, 0.25 dx "
-                   "at h = 2.5 dx), or 'no' (the default)");
-      if (strcmp(arg[iarg + 1], "no") == 0)
-        core_frac = 0.0;
-      else {
-        core_frac = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
-        if (!(core_frac > 0.0 && core_frac < 1.0))
-          error->all(FLERR,
-                     "pair_style dmp/sph: core {} must be a fraction of h in (0, 1) (the radius "
-                     "of the core repulsion; the valve uses 0.1, 0.25 dx at h = 2.5 dx), or "
-                     "'core no'",
-                     arg[iarg + 1]);
-      }
+      core_frac =
+          fraction_or_no(iarg, "the radius of the core repulsion between SPH particles",
+                         "the valve uses 0.1, 0.25 dx at h = 2.5 dx", "for none, the default");
     } else if (utils::strmatch(arg[iarg], "^prune$")) {
-      if (iarg + 2 > narg)
-        error->all(FLERR,
-                   "pair_style dmp/sph: keyword 'prune' needs a value: the margin of the pruned "
-                   "neighbour list as a fraction of h (default {}), or 'no'",
-                   PRUNE_DEFAULT);
-      if (strcmp(arg[iarg + 1], "no") == 0)
-        prune_frac = 0.0;
-      else {
-        prune_frac = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
-        if (!(prune_frac > 0.0 && prune_frac < 1.0))
-          error->all(FLERR,
-                     "pair_style dmp/sph: prune {} must be a fraction of h in (0, 1) (the "
-                     "margin of the pruned neighbour list; default {}), or 'prune no' for "
-                     "LAMMPS's full list",
-                     arg[iarg + 1], PRUNE_DEFAULT);
-      }
+      prune_frac =
+          fraction_or_no(iarg, "the margin of the pruned neighbour list",
+                         fmt::format("default {}", PRUNE_DEFAULT), "for LAMMPS's full list");
     } else if (utils::strmatch(arg[iarg], "^simd$")) {
       if (iarg + 2 > narg)
         error->all(FLERR,
@@ -585,6 +578,9 @@ void PairDMPSPH::prune_list()
   const int nlocal = atom->nlocal;
   const bool newton = force->newton_pair;
   const bool core = core_frac > 0.0;
+  auto share = [&](int j) {
+    return (newton || j < nlocal) ? 1.0 : 0.5;
+  };
   double paired = 0.0, in_core = 0.0;
   int pi = -1, pj = -1;
   double pr = 0.0;
@@ -602,15 +598,15 @@ void PairDMPSPH::prune_list()
       const double reach = h + prune_delta;
       if (rsq < reach * reach) *next++ = jlist[jj];
       // rare: the share of a pair is only worked out when one is counted
-      if (core && rsq < core_rc[itype][type[j]] * core_rc[itype][type[j]])
-        in_core += (newton || j < nlocal) ? 1.0 : 0.5;
+      const double rc = core ? core_rc[itype][type[j]] : 0.0;
+      if (rsq < rc * rc) in_core += share(j);
       if (rsq < PAIRED * PAIRED * h * h && has_eos[itype] && has_eos[type[j]]) {
         if (paired == 0.0) {
           pi = i;
           pj = j;
           pr = std::sqrt(rsq);
         }
-        paired += (newton || j < nlocal) ? 1.0 : 0.5;
+        paired += share(j);
       }
     }
     prune_numneigh[i] = (int) (next - prune_firstneigh[i]);
