@@ -211,7 +211,7 @@ def sticky_frames(path, sticky_type=STICKY_DEFAULT, dim=2, reader="auto", header
 # Agglomerates
 # ---------------------------------------------------------------------------------------
 
-def _box_coords(pos, lo, hi, periodic):
+def box_coords(pos, lo, hi, periodic):
     """Positions relative to lo, wrapped into [0, L) along periodic dimensions, and the
     cKDTree boxsize (L periodic, 0 open)."""
     dim = pos.shape[1]
@@ -230,7 +230,7 @@ def label_agglomerates(pos, lo, hi, periodic, cutoff):
     n = len(pos)
     if n == 0:
         return 0, np.zeros(0, dtype=np.int64)
-    rel, boxsize = _box_coords(pos, lo, hi, periodic)
+    rel, boxsize = box_coords(pos, lo, hi, periodic)
     per = boxsize > 0
     if np.any(cutoff >= 0.5 * boxsize[per]):
         raise ValueError(f"cutoff {cutoff:g} is not below half the periodic box {boxsize[per]}")
@@ -251,7 +251,7 @@ def size_distribution(sizes):
 def centres(pos, labels, sizes, lo, hi, periodic):
     """Centre of each agglomerate: circular mean along periodic dimensions (so a cluster
     across the boundary has its centre on it, not mid-box), arithmetic mean otherwise."""
-    rel, boxsize = _box_coords(np.asarray(pos, dtype=float), lo, hi, periodic)
+    rel, boxsize = box_coords(np.asarray(pos, dtype=float), lo, hi, periodic)
     nc = len(sizes)
     out = np.empty((nc, rel.shape[1]))
     for d in range(rel.shape[1]):   # over dimensions (2 or 3), not particles

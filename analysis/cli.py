@@ -1,5 +1,7 @@
-"""argparse types shared by the command lines (analysis.sweep, analysis.valve_job)."""
+"""Pieces shared by the command lines: argparse types (analysis.sweep, analysis.valve_job)
+and the CSV file of a list of result rows (the analysis tools and the benchmarks)."""
 import argparse
+import csv
 
 
 def var_option(text):
@@ -16,3 +18,12 @@ def positive(text):
     if not v > 0:
         raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
     return v
+
+
+def write_rows(path, rows):
+    """rows (a list of dicts with the same keys, in the order of the first) as a CSV file
+    with a header line."""
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)

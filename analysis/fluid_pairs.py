@@ -10,12 +10,13 @@ fsi_reach). Periodic in x, as the scene. Prints one line per frame and run; the 
 numbers are the run's summary (doc/pair_dmp_sph.md, "Paired particles" and "Core").
 """
 import argparse
-import csv
 import sys
 
 import numpy as np
 from scipy.spatial import cKDTree
 
+from analysis.agglomerates import box_coords
+from analysis.cli import write_rows
 from analysis.dumps import iter_frames
 from analysis.valve_plots import read_run_record, run_scene
 
@@ -25,13 +26,11 @@ def frame_pairs(atoms, bounds, dx, fluid_types, solid_types, below, reach):
     fluid pair (in dx), the paired particles in a pocket (both nearest solids within reach
     dx, 2% tolerance) and those with one solid at the reach (against a solid), and the fluid
     particles in a pocket at all."""
-    lx = bounds[0, 1] - bounds[0, 0]
-    ly = bounds[1, 1] - bounds[1, 0]
-    pos = np.column_stack([np.mod(atoms["x"] - bounds[0, 0], lx), atoms["y"] - bounds[1, 0]])
+    # periodic in x, open in y, as the scene
+    pos, box = box_coords(np.column_stack([atoms["x"], atoms["y"]]), bounds[:2, 0],
+                          bounds[:2, 1], (True, False))
     fluid = np.isin(atoms["type"], fluid_types)
     solid = np.isin(atoms["type"], solid_types)
-    # y is not periodic: a box twice the height keeps the tree from wrapping it
-    box = [lx, 2.0 * ly + 1.0]
     tf = cKDTree(pos[fluid], boxsize=box)
     ts = cKDTree(pos[solid], boxsize=box)
     d, _ = tf.query(pos[fluid], k=2)
@@ -85,10 +84,7 @@ def main(argv=None):
                   f"fluid in a pocket {n['fluid_in_pocket']} of {n['fluid']}",
                   flush=True)
     if args.csv and table:
-        with open(args.csv, "w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=list(table[0]))
-            w.writeheader()
-            w.writerows(table)
+        write_rows(args.csv, table)
     return 0
 
 

@@ -20,7 +20,6 @@ The summary of a run averages the frames of the window: the last cycle (default;
 record gives the period) or all frames.
 """
 import argparse
-import csv
 import math
 import sys
 
@@ -28,6 +27,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from analysis import agglomerates
+from analysis.cli import write_rows
 from analysis.dumps import iter_frames
 from analysis.valve_plots import read_run_record, run_scene
 
@@ -47,11 +47,10 @@ def frame_measures(atoms, bounds, scene):
         pos, lo[:2], hi[:2], periodic[:2], agglomerates.default_cutoff(scene.rstar),
         polygons=scene.near_leaflet)
     near = agglomerates.inside_regions(pos, scene.near_leaflet, lo[:2], hi[:2], periodic[:2])
-    lx = hi[0] - lo[0]
-    wrap = lambda p: np.column_stack([np.mod(p[:, 0] - lo[0], lx), p[:, 1] - lo[1]])  # noqa: E731
-    box = [lx, 2.0 * (hi[1] - lo[1]) + 1.0]            # y is not periodic
-    leaf_pos = np.column_stack([atoms["x"][leaf], atoms["y"][leaf]])
-    dist, _ = cKDTree(wrap(leaf_pos), boxsize=box).query(wrap(pos))
+    leaf_rel, box = agglomerates.box_coords(np.column_stack([atoms["x"][leaf], atoms["y"][leaf]]),
+                                            lo[:2], hi[:2], periodic[:2])
+    pos_rel, _ = agglomerates.box_coords(pos, lo[:2], hi[:2], periodic[:2])
+    dist, _ = cKDTree(leaf_rel, boxsize=box).query(pos_rel)
     on = dist < ON_LEAFLET * scene.rstar
     ncomp = len(sizes)
     on_agg = np.bincount(labels, on.astype(float), ncomp) > 0 if ncomp else np.zeros(0, bool)
@@ -104,9 +103,10 @@ def run_measures(out, window="last-cycle"):
     summary = {"run": out, "eps": rec.get("eps"), "eps_wall": rec.get("eps_wall"),
                "seed": rec.get("seed"), "frames": int(keep.sum()),
                "t_from": float(t[keep][0]), "t_to": float(t[keep][-1])}
+    kept = [r for r, k in zip(rows, keep) if k]
     for k in ("n_sticky_near", "n_near", "mean_near", "mean_far", "n_sticky_on", "n_on",
               "mean_on", "mean_size"):
-        vals = np.array([r[k] for r in np.array(rows, dtype=object)[keep]], dtype=float)
+        vals = np.array([r[k] for r in kept], dtype=float)
         summary[k] = float(np.nanmean(vals)) if np.any(np.isfinite(vals)) else math.nan
     for name, mat in (("near", near_m), ("on", on_m)):
         st = stays(np.array(mat)[keep], frame_dt)
@@ -131,10 +131,7 @@ def main(argv=None):
               f"{s['n_sticky_on']:.1f} in {s['n_on']:.1f} of {s['mean_on']:.2f}; residence "
               f"near {s['residence_near']:.3f} s, on {s['residence_on']:.3f} s", flush=True)
         if args.csv and k == 0:
-            with open(args.csv, "w", newline="") as fh:
-                w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-                w.writeheader()
-                w.writerows(rows)
+            write_rows(args.csv, rows)
     return 0
 
 

@@ -20,7 +20,6 @@ spacing stays within NOISE of that spacing's eps = 1e-16 run. Writes OUT/rest.cs
 OUT/rest.md and OUT/rest.png (mean size against time, one panel per spacing).
 """
 import argparse
-import csv
 import itertools
 import os
 import time
@@ -33,6 +32,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from analysis import agglomerates  # noqa: E402
+from analysis.cli import write_rows  # noqa: E402
 from analysis.valve_plots import read_run_record  # noqa: E402
 from bench.valve_convergence import run_valve  # noqa: E402
 from geometry import scene as scenes  # noqa: E402
@@ -66,9 +66,8 @@ def partners_at_start(frame, dx):
     """Mean number of other sticky particles within the 4-2 reach of a sticky one, and the
     closest pair (dx), in a dump frame (periodic in x, as the valve)."""
     h, pos = frame.header, frame.pos[:, :2]
-    lx = h.hi[0] - h.lo[0]
-    wrapped = np.column_stack([np.mod(pos[:, 0] - h.lo[0], lx), pos[:, 1] - h.lo[1]])
-    tree = cKDTree(wrapped, boxsize=[lx, 4 * (h.hi[1] - h.lo[1])])
+    wrapped, box = agglomerates.box_coords(pos, h.lo[:2], h.hi[:2], (True, False))
+    tree = cKDTree(wrapped, boxsize=box)
     pairs = tree.query_pairs(REACH * dx, output_type="ndarray")
     d, _ = tree.query(wrapped, k=2)
     return 2.0 * len(pairs) / max(len(pos), 1), float(d[:, 1].min() / dx)
@@ -137,10 +136,7 @@ def study(args):
 
 def write_outputs(args, rows, curves):
     os.makedirs(args.out, exist_ok=True)
-    with open(os.path.join(args.out, "rest.csv"), "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    write_rows(os.path.join(args.out, "rest.csv"), rows)
     lines = ["| start | closest (dx) | partners within 3 r* | eps (J) | mean size at "
              "t1 | mean size at the end | largest at the end | mean size reaches 1.5 at | "
              "vs eps = 1e-16 | quiet at rest |", "|" + "---|" * 10]

@@ -18,13 +18,13 @@ between the two seeds, the larger of the two cases'); a difference counts where 
 twice that spread.
 """
 import argparse
-import csv
 import os
 import time
 
 import numpy as np
 
 from analysis import sweep
+from analysis.cli import write_rows
 from analysis.leaflet_accumulation import run_measures
 
 MEASURES = [("n_near", "agglomerates near"), ("mean_near", "their mean size"),
@@ -94,10 +94,7 @@ def contrast(rows, eps, key):
 def write_tables(args, rows):
     path = os.path.join(args.out, "contrast.csv")
     if rows:
-        with open(path, "w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-            w.writeheader()
-            w.writerows(rows)
+        write_rows(path, rows)
     lines = [f"# Near the leaflets with and without eps_wall ({args.preset}, {args.time:g} s, "
              f"seeds {' '.join(map(str, args.seeds))}, window {args.window})", "",
              "| eps (J, paper) | measure | eps_wall = 0 | eps_wall = eps | difference | "

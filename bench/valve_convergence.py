@@ -23,7 +23,6 @@ negative Q over that of |Q|). Writes OUT/convergence.csv, OUT/convergence.md (th
 differences from the finest preset) and OUT/convergence.png.
 """
 import argparse
-import csv
 import os
 import time
 
@@ -34,6 +33,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from analysis import lmp  # noqa: E402
+from analysis.cli import write_rows  # noqa: E402
 from analysis.paths import ROOT  # noqa: E402
 from analysis.valve_plots import flow_figures, read_series  # noqa: E402
 from geometry import scene as scenes  # noqa: E402
@@ -149,10 +149,7 @@ def relative_to_finest(rows):
 
 def write(args, rows, diffs):
     os.makedirs(args.out, exist_ok=True)
-    with open(os.path.join(args.out, "convergence.csv"), "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    write_rows(os.path.join(args.out, "convergence.csv"), rows)
     lines = ["| preset | dx (m) | window | t_end (s) | " + " | ".join(LABELS[k] for k in OBSERVABLES)
              + " |", "|" + "---|" * (4 + len(OBSERVABLES))]
     for r in rows:

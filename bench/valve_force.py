@@ -23,7 +23,6 @@ Per case, from valve_thermo.txt:
 Writes OUT/force.csv, OUT/force.md and OUT/force.png (backflow against vmax, each case named).
 """
 import argparse
-import csv
 import itertools
 import os
 import time
@@ -35,6 +34,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from analysis.cli import write_rows  # noqa: E402
 from analysis.paths import ROOT  # noqa: E402
 from analysis.valve_plots import flow_figures, read_series  # noqa: E402
 from bench.valve_convergence import run_valve  # noqa: E402
@@ -128,10 +128,7 @@ def markdown(rows):
 
 def write(args, rows):
     os.makedirs(args.out, exist_ok=True)
-    with open(os.path.join(args.out, "force.csv"), "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    write_rows(os.path.join(args.out, "force.csv"), rows)
     text = markdown(rows)
     with open(os.path.join(args.out, "force.md"), "w") as fh:
         fh.write(text)
