@@ -9,7 +9,9 @@ BUILD25 := build-2025
 L25_SRC := $(CACHE)/lammps-2025
 L25_BIN := $(CACHE)/lammps-2025-build
 RESULTS := results
-NPROC   := $(shell nproc)
+# the cores this process may use; nproc alone would answer OMP_NUM_THREADS, which MPI users
+# set to 1 (make run would then start one rank)
+NPROC   := $(shell env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)
 export OMPI_ALLOW_RUN_AS_ROOT := 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export OMP_NUM_THREADS := 1
@@ -91,13 +93,12 @@ run-quick: build
 # The reduced reproduction of the paper's eps sweep (doc/sweep.md): tiny
 # preset, 5 s (1.7 cycles) per eps, 8 eps values two at a time: ~50 minutes
 # on 2 cores; resumable (finished runs are kept). Figures 3-6 and report.md
-# in results/sweep. SWEEP_ARGS adds options of analysis.sweep. It runs Verlet
-# (respa=1), as the sweep of doc/sweep.md was measured; SWEEP_ARGS="--var respa=4"
-# takes the deck's faster default (doc/performance.md).
+# in results/sweep. SWEEP_ARGS adds options of analysis.sweep. It runs the deck's
+# default, Verlet at tiny (respa auto), as the sweep of doc/sweep.md was measured.
 SWEEP_ARGS ?=
 sweep: build
 	$(PY) -m analysis.sweep --out $(RESULTS)/sweep --preset tiny --time 5 --nframes 40 \
-	    --jobs $(NPROC) --var respa=1 $(SWEEP_ARGS)
+	    --jobs $(NPROC) $(SWEEP_ARGS)
 
 # The validation profile plot (the first main job): Poiseuille start-up at
 # three resolutions against the series solution.

@@ -1,8 +1,9 @@
 """Profile and MPI scaling of the valve deck at the paper's resolution (inputs/valve.in).
 
 Part 1, profile (paper preset, 168,880 particles, one rank): the LAMMPS timing breakdown
-of the scene as shipped (4 spring sub-steps per step), with Verlet (-var respa 1, the
-paper's scheme), with 6 sub-steps, and with the "only what the scene needs" change undone
+of the scene as shipped (respa auto: 3 spring sub-steps per step), with Verlet (-var respa
+1, the paper's scheme), with 4 and 6 sub-steps, as the deck was when issue 16 was filed
+(before-16), and with the "only what the scene needs" change undone
 (-var exclude no: pair work between the fixed wall and the anchors, which never move); a
 per-function profile (perf) of Verlet and of the shipped deck shows which style the time
 goes to.
@@ -50,8 +51,9 @@ def log(msg=""):
 
 def run_valve(args, name, geom, nprocs, steps, extra=None, perf=None):
     """inputs/valve.in for a given number of steps -> a row of runs.csv."""
-    respa = int((extra or {}).get("respa", DEFAULTS["respa"]))
-    dt = scenes.load(geom).step(respa=respa, cfl=DEFAULTS["cfl"])["dt"]
+    st = scenes.load(geom).step(respa=(extra or {}).get("respa", DEFAULTS["respa"]),
+                                cfl=DEFAULTS["cfl"])
+    dt, respa = st["dt"], st["respa"]
     folder = os.path.join(args.out, "logs", name)
     os.makedirs(folder, exist_ok=True)
     logf = os.path.join(folder, "log.lammps")
@@ -163,6 +165,43 @@ def plot(path, strong, weak):
     plt.close(fig)
 
 
+# the profile's variants: the deck as shipped (respa auto: 3 springs' sub-steps at the paper's
+# dx), the paper's scheme, the fixed sub-step counts, and "before-16": the deck's default
+# when issue 16 was filed (4 sub-steps, every fluid particle on the inner level, the baseline
+# copy of the pair loop, enforce2d on every atom), the same scene and code, so that the gain
+# is measured in one run
+PROFILE_VARIANTS = (("shipped", {}), ("verlet", {"respa": 1}),
+                    ("before-16", {"respa": 4, "respa_inner": "all", "simd": "baseline",
+                                   "enforce2d": "all"}),
+                    ("respa4", {"respa": 4}), ("exclude-no", {"exclude": "no"}),
+                    ("respa6", {"respa": 6}))
+
+
+def profile_table(prof, preset="paper"):
+    base = prof["shipped"]
+    return "\n".join([
+        f"## Profile, {preset} preset, 1 rank", "",
+        table([prof[k] for k in prof],
+              ["variant", "respa", lambda r: fmt(r["ms_per_step"], ".2f"),
+               lambda r: fmt(r["s_per_sim_s"], ".0f"), lambda r: fmt(r["mps"], ".2f"),
+               "pct_pair", "pct_bond", "pct_neigh", "pct_comm", "pct_modify", "pct_other",
+               lambda r: fmt(r["s_per_sim_s"] / base["s_per_sim_s"], ".2f")],
+              ["variant", "respa", "ms/step", "s per sim-s", "M p-steps/s", "Pair %", "Bond %",
+               "Neigh %", "Comm %", "Modify %", "Other %", "cost per sim-s vs shipped"])])
+
+
+def profile_kv(prof):
+    base = prof["shipped"]
+    kv = dict(ms_step_shipped=base["ms_per_step"], respa_shipped=base["respa"],
+              ms_step_before16=prof["before-16"]["ms_per_step"],
+              step_vs_before16=base["ms_per_step"] / prof["before-16"]["ms_per_step"],
+              speedup_exclude=prof["exclude-no"]["loop"] / base["loop"],
+              shipped_gain=prof["verlet"]["s_per_sim_s"] / base["s_per_sim_s"],
+              respa4_gain=prof["verlet"]["s_per_sim_s"] / prof["respa4"]["s_per_sim_s"],
+              respa6_gain=prof["verlet"]["s_per_sim_s"] / prof["respa6"]["s_per_sim_s"])
+    return " ".join(f"{k}={v:.4g}" for k, v in kv.items())
+
+
 def parse_args(argv):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", required=True)
@@ -173,6 +212,10 @@ def parse_args(argv):
                     help="cores of the cluster node of the projection [64]")
     ap.add_argument("--perf", choices=("yes", "no"), default="yes")
     ap.add_argument("--quick", action="store_true", help="tiny preset, 200 steps, no perf")
+    ap.add_argument("--repeats", type=int, default=1,
+                    help="interleaved repeats of the profile's variants, the fastest kept [1]")
+    ap.add_argument("--profile-only", action="store_true",
+                    help="part 1 alone (the profile's variants, no perf, no scaling)")
     return ap.parse_args(argv)
 
 
@@ -185,13 +228,25 @@ def main(argv=None):
     geom = scenes.ensure(preset, 1).folder
     rows = []
 
-    # --- part 1: profile
+    # --- part 1: profile; the variants interleaved, the fastest of --repeats kept (the least
+    # disturbed by other load on the machine)
     prof = {}
-    for name, extra in (("verlet", {"respa": 1}), ("shipped", {}),
-                        ("exclude-no", {"exclude": "no"}), ("respa6", {"respa": 6})):
-        prof[name] = run_valve(args, f"profile-{name}", geom, 1, steps, extra)
-        prof[name]["variant"] = name
-        rows.append(prof[name])
+    for rep in range(args.repeats):
+        for name, extra in PROFILE_VARIANTS:
+            tag = f"profile-{name}" + (f"-r{rep + 1}" if args.repeats > 1 else "")
+            r = run_valve(args, tag, geom, 1, steps, extra)
+            r["variant"] = name
+            rows.append(r)
+            if name not in prof or r["loop"] < prof[name]["loop"]:
+                prof[name] = r
+    if args.profile_only:
+        write_csv(os.path.join(args.out, "runs.csv"), rows)
+        text = profile_table(prof, preset)
+        with open(os.path.join(args.out, "scaling.md"), "w") as fh:
+            fh.write(text + "\n")
+        log(text)
+        log(profile_kv(prof))
+        return
     perf_lines = []
     if args.perf == "yes" and not args.quick and shutil.which("perf"):
         for name, extra in (("verlet", {"respa": 1}), ("shipped", {})):
@@ -251,14 +306,7 @@ def main(argv=None):
         wall_h = core_s / (args.node_cores * e_node) / 3600
         proj.append(dict(variant=name, core_hours=core_s / 3600, node_hours=wall_h))
 
-    md = ["## Profile, paper preset, 1 rank", "",
-          table([prof[k] for k in prof],
-                ["variant", lambda r: fmt(r["ms_per_step"], ".2f"), lambda r: fmt(r["s_per_sim_s"], ".0f"),
-                 lambda r: fmt(r["mps"], ".2f"), "pct_pair", "pct_bond", "pct_neigh", "pct_comm",
-                 "pct_modify", "pct_other", lambda r: fmt(base["s_per_sim_s"] / r["s_per_sim_s"], ".2f")],
-                ["variant", "ms/step", "s per sim-s", "M p-steps/s", "Pair %", "Bond %", "Neigh %",
-                 "Comm %", "Modify %", "Other %", "speed vs shipped"]),
-          "", "## Strong scaling, paper preset", ""]
+    md = [profile_table(prof, preset), "", "## Strong scaling, paper preset", ""]
     for lbl, rs in strong.items():
         md += [f"{lbl}:", "", table(rs, ["nprocs", lambda r: fmt(r["ms_per_step"], ".2f"),
                                          lambda r: fmt(r["speedup"], ".2f"), lambda r: fmt(r["eff"], ".2f"),
@@ -279,15 +327,11 @@ def main(argv=None):
     log(text)
     if perf_lines:
         log("\n".join(perf_lines))
-    kv = dict(ms_step_shipped=base["ms_per_step"],
-              speedup_exclude=prof["exclude-no"]["loop"] / base["loop"],
-              respa4_gain=prof["verlet"]["s_per_sim_s"] / base["s_per_sim_s"],
-              respa6_gain=prof["verlet"]["s_per_sim_s"] / prof["respa6"]["s_per_sim_s"],
-              eff_strong2=strong["domains as cut"][1]["eff"],
+    kv = dict(eff_strong2=strong["domains as cut"][1]["eff"],
               eff_strong2_balanced=strong["balance shift x"][1]["eff"],
               eff_weak2=weak[1]["eff"], eff_weak4=weak[2]["eff"],
               node_hours_verlet=proj[0]["node_hours"], node_hours_shipped=proj[1]["node_hours"])
-    log(" ".join(f"{k}={v:.4g}" for k, v in kv.items()))
+    log(profile_kv(prof) + " " + " ".join(f"{k}={v:.4g}" for k, v in kv.items()))
 
 
 if __name__ == "__main__":

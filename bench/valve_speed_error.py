@@ -68,13 +68,13 @@ def setting(name, preset, dt_sp=1.0, respa=1, c0=None, skin=None, cfl=None, seed
 
 # the shipped defaults, as inputs/valve.in declares them
 _DECK = lmp.deck_defaults(VALVE_DECK)
-DEFAULTS = dict(respa=int(_DECK["respa"]), cfl=float(_DECK["cfl"]), skin=float(_DECK["skin"]))
+DEFAULTS = dict(respa=_DECK["respa"], cfl=float(_DECK["cfl"]), skin=float(_DECK["skin"]))
 
 SETTINGS = [
     setting("ref", "small", dt_sp=0.5, role="reference"),
     setting("s-verlet", "small", role="paper"),
     setting("s-respa2", "small", dt_sp=2, respa=2),
-    setting("s-respa4", "small", dt_sp=4, respa=4, role="default"),
+    setting("s-respa4", "small", dt_sp=4, respa=4),
     setting("s-respa6", "small", dt_sp=6, respa=6),
     setting("s-respa4-sticky-outer", "small", dt_sp=4, respa=4, sticky="outer"),
     setting("s-respa4-seed2", "small", dt_sp=4, respa=4, seed=2, role="noise"),
@@ -85,7 +85,7 @@ SETTINGS = [
     setting("t-verlet-dt0.5", "tiny", dt_sp=0.5),
     setting("t-verlet-c0_20", "tiny", c0=20),
     setting("t-respa2", "tiny", dt_sp=2, respa=2),
-    setting("t-respa4", "tiny", dt_sp=4, respa=4, role="default"),
+    setting("t-respa4", "tiny", dt_sp=4, respa=4),
     setting("t-respa6", "tiny", dt_sp=6, respa=6),
     setting("t-respa4-skin0.1", "tiny", dt_sp=4, respa=4, skin=0.1),
     setting("t-respa4-skin0.4", "tiny", dt_sp=4, respa=4, skin=0.4),
@@ -98,6 +98,15 @@ QUICK = ["t-verlet", "t-respa4", "t-respa6"]
 
 def log(msg=""):
     print(msg, flush=True)
+
+
+def is_default(s, scene):
+    """Whether a setting is what inputs/valve.in runs when told nothing: its springs'
+    sub-steps by the deck's rule (respa auto: 1 at tiny and small, where the default is then
+    also the paper's scheme, Verlet at the smaller of the springs' and the acoustic step)."""
+    n = scene.step(respa=DEFAULTS["respa"], cfl=DEFAULTS["cfl"])["respa"]
+    return (s["respa"] == n and s["dt_sp"] == n and s["seed"] == 1 and s["sticky"] == "inner"
+            and not (s["c0"] or s["cfl"] or s["skin"]) and s["role"] != "reference")
 
 
 def knobs(s, scene):
@@ -216,7 +225,7 @@ def pareto(rows):
     return front
 
 
-COLS = ["name", "preset", "role", "respa", "dt_sp", "c0", "cfl", "skin", "atoms", "steps",
+COLS = ["name", "preset", "role", "default", "respa", "dt_sp", "c0", "cfl", "skin", "atoms", "steps",
         "cost", "mean_flow", "vmax", "agg", "e_flow", "e_vmax", "e_gap", "e_agg", "error",
         "error_mech",
         "pareto", "pct_pair", "pct_bond", "pct_modify", "neigh_builds", "n_outside"]
@@ -240,7 +249,8 @@ def write_outputs(out, rows, front, unstable, noise):
           "e_flow | e_vmax | e_gap | e_agg | error | front |", "|" + "---|" * 14]
     for r in sorted(rows, key=lambda r: r["cost"]):
         md.append("| " + " | ".join([
-            r["name"] + (f" ({r['role']})" if r["role"] else ""), r["preset"], str(r["respa"]),
+            r["name"] + "".join(f" ({t})" for t in (r["role"], "default" if r["default"] else "")
+                                if t), r["preset"], str(r["respa"]),
             fmt(r["dt_eff"]), fmt(r["c0_eff"]), fmt(r["cfl_eff"]), fmt(r["skin_eff"]),
             f"{r['cost']:.1f}", f"{r['e_flow']:.3f}", f"{r['e_vmax']:.3f}", f"{r['e_gap']:.3f}",
             f"{r['e_agg']:.3f}", f"{r['error']:.3f}", "yes" if r["pareto"] else ""]) + " |")
@@ -263,7 +273,8 @@ def plot(path, rows, front, noise):
     for r in rows:
         if r["role"] == "reference":
             continue
-        colour = {"default": "tab:red", "paper": "tab:blue", "noise": "tab:gray"}.get(r["role"], "k")
+        colour = "tab:red" if r["default"] else {"paper": "tab:blue",
+                                                  "noise": "tab:gray"}.get(r["role"], "k")
         ax.scatter(r["cost"], max(r["error"], 1e-4), marker=marks[r["preset"]], c=colour, s=36,
                    zorder=3)
         ax.annotate(r["name"], (r["cost"], max(r["error"], 1e-4)), fontsize=7,
@@ -369,7 +380,7 @@ def main(argv=None):
         scene = scenes.load(scenes.scene_folder(r["preset"], r["seed"]))
         row = dict(r, **errors_against(r, ref))
         k = knobs(r, scene)
-        row.update(dt_eff=k["dt"] / k["dt_sp"], c0_eff=k["c0"],
+        row.update(default=is_default(r, scene), dt_eff=k["dt"] / k["dt_sp"], c0_eff=k["c0"],
                    cfl_eff=k["dt"] * k["c0"] / scene.value("h"), skin_eff=k["skin"])
         rows.append(row)
     # the second draws measure noise; they are not settings of their own
@@ -387,7 +398,7 @@ def main(argv=None):
     kv = {}
     for preset in ("tiny", "small"):
         paper = next((r for r in scored if r["preset"] == preset and r["role"] == "paper"), None)
-        dflt = next((r for r in scored if r["preset"] == preset and r["role"] == "default"), None)
+        dflt = next((r for r in scored if r["preset"] == preset and r["default"]), None)
         if not (paper and dflt):
             continue
         same = [r for r in scored if r["preset"] == preset]

@@ -9,8 +9,9 @@ and into valve.json (`contract`), from which the analysis takes them through
 
 # of the scene folder; geometry.scene.load() and inputs/valve.in check it. 3: the similarity
 # rules (doc/scaling.md); 4: the sticky particles start at least sqrt(10) dx apart, outside
-# the 4-2 reach (geometry/build.py, draw_sticky)
-FORMAT = 4
+# the 4-2 reach (geometry/build.py, draw_sticky); 5: the springs' sub-steps by default
+# (geometry/rules.py, respa_auto)
+FORMAT = 5
 
 # atom types (valve.data's Atoms and Masses): name -> number, and what each is
 T_FLUID, T_STICKY, T_FIXED, T_FLEX, T_LEAF, T_ANCHOR = 1, 2, 3, 4, 5, 6

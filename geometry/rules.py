@@ -86,7 +86,8 @@ class Formula:
         if missing:
             raise KeyError(f"{self.name} = {self.text} needs {sorted(missing)}")
         expr = re.sub(r"\bv_(\w+)", lambda m: f"({float(values[m.group(1)])!r})", self.text)
-        return float(eval(expr.replace("^", "**"), {"__builtins__": {}}, {"sqrt": math.sqrt}))
+        return float(eval(expr.replace("^", "**"), {"__builtins__": {}},
+                          {"sqrt": math.sqrt, "ceil": math.ceil}))
 
 
 # 1/omega of the stiffest springs, the leaflets', omega = sqrt(12 K_b / m) ~ the highest
@@ -96,12 +97,19 @@ SPRING_STEP = Formula("dt_sp", "1.0/sqrt(12.0*v_Kb_leaf/v_mass_solid)",
                       "springs' step 1/omega, omega = sqrt(12 Kb_leaf/m_solid) (s)")
 # the acoustic limit: cfl h / c0 (cfl: the deck's -var cfl)
 ACOUSTIC_STEP = Formula("dt_ac", "v_cfl*v_h/v_c0", "acoustic limit cfl h/c0 (s)")
+# the springs' sub-steps per step by default (-var respa auto): the fewest that keep the
+# springs' step dt/N within dt_sp when dt is the acoustic limit. Under the similarity rules
+# the springs' step grows as dx^2 and the fluid's as dx, so this is 1 (run_style verlet: no
+# sub-cycling, whose inner passes would buy nothing) at tiny and small, 2 at medium and 3 at
+# the paper's dx (cfl 0.0625); the small factor keeps an exact ratio from rounding up
+RESPA_AUTO = Formula("respa_auto", "1+(v_dt_ac>v_dt_sp)*(ceil(v_dt_ac/v_dt_sp*(1-1e-12))-1)",
+                     "springs' sub-steps by default (-var respa auto): ceil(dt_ac/dt_sp)")
 # the step the deck takes unless told (-var dt): respa spring steps (respa sub-steps of
 # dt_sp each), at most the acoustic limit
 DECK_STEP = Formula("dt_auto",
                     "(v_dt_ac<v_respa*v_dt_sp)*v_dt_ac+(v_dt_ac>=v_respa*v_dt_sp)*v_respa*v_dt_sp",
                     "default dt: respa springs' steps, at most the acoustic limit (s)")
-STEP_RULES = (SPRING_STEP, ACOUSTIC_STEP, DECK_STEP)
+STEP_RULES = (SPRING_STEP, ACOUSTIC_STEP, RESPA_AUTO, DECK_STEP)
 
 
 def as_referenced(value):
@@ -111,13 +119,17 @@ def as_referenced(value):
 
 
 def steps(values, respa, cfl):
-    """dt_sp, dt_ac and the deck's default dt (as LAMMPS computes them, to the last bit) for
-    the scene's values (name -> number or valve.params.in text) at `respa` spring steps per
-    step and acoustic factor `cfl`; dt: the step the deck takes, $(v_dt_auto)."""
+    """dt_sp, dt_ac, respa_auto and the deck's default dt (as LAMMPS computes them, to the
+    last bit) for the scene's values (name -> number or valve.params.in text) at `respa`
+    spring steps per step ("auto": respa_auto, as the deck's default) and acoustic factor
+    `cfl`; dt: the step the deck takes, $(v_dt_auto); respa: the sub-steps it takes."""
     v = dict(values, respa=respa, cfl=cfl)
     out = {}
     for rule in STEP_RULES:
+        if rule is DECK_STEP and str(respa) == "auto":
+            v["respa"] = int(out[RESPA_AUTO.name])
         out[rule.name] = rule(**v)
         v[rule.name] = as_referenced(out[rule.name])
     out["dt"] = v[DECK_STEP.name]
+    out["respa"] = int(v["respa"])
     return out

@@ -41,7 +41,8 @@ ROWS = [
     ("flex_free", "flexible strip free span", "mm", ".4g"),
     ("dt_sp", "springs' step 1/sqrt(12 Kb_leaf/mass_solid)", "s", ".3g"),
     ("dt_ac", "acoustic limit cfl h/c0 (the deck's cfl)", "s", ".3g"),
-    ("dt_respa4", "default step (the deck's respa, 4)", "s", ".3g"),
+    ("respa", "springs' sub-steps per step (the deck's respa, auto)", "", "d"),
+    ("dt_default", "default step", "s", ".3g"),
     ("dt_verlet", "Verlet step (respa 1)", "s", ".3g"),
     ("binding", "what sets the default step", "", "s"),
     ("natoms", "particles", "", "d"),
@@ -58,10 +59,10 @@ def preset_values(preset):
              leaf_free=lay["leaf_free"], flex_free=lay["flex_free"])
     vals = {"Kb_leaf": d["Kb_leaf"], "mass_solid": d["mass_solid"], "h": d["h"], "c0": d["c0"]}
     deck = deck_defaults(VALVE_DECK)
-    cfl, respa = float(deck["cfl"]), int(deck["respa"])
-    r4, r1 = rules.steps(vals, respa=respa, cfl=cfl), rules.steps(vals, respa=1, cfl=cfl)
-    v.update(dt_sp=r4["dt_sp"], dt_ac=r4["dt_ac"], dt_respa4=r4["dt"], dt_verlet=r1["dt"],
-             binding="acoustic" if r4["dt"] == r4["dt_ac"] else "springs")
+    cfl = float(deck["cfl"])
+    rd, r1 = rules.steps(vals, respa=deck["respa"], cfl=cfl), rules.steps(vals, respa=1, cfl=cfl)
+    v.update(dt_sp=rd["dt_sp"], dt_ac=rd["dt_ac"], respa=rd["respa"], dt_default=rd["dt"],
+             dt_verlet=r1["dt"], binding="acoustic" if rd["dt"] == rd["dt_ac"] else "springs")
     for k in MM:
         v[k] *= 1e3
     return v

@@ -78,7 +78,7 @@ if [ ! -x "$BUILD/lmp" ] || [ ! -f "$BUILD/liblammps.so" ]; then
     -DDOWNLOAD_POTENTIALS=off -DBUILD_TOOLS=off -DBUILD_LAMMPS_GUI=off \
     >"$BUILD.configure.log" 2>&1 || die "cmake failed, see $BUILD.configure.log"
   log "compiling (about 15 minutes on 2 idle cores)"
-  cmake --build "$BUILD" -j"$(nproc)" >"$BUILD.build.log" 2>&1 \
+  cmake --build "$BUILD" -j"$(env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)" >"$BUILD.build.log" 2>&1 \
     || die "build failed, see $BUILD.build.log"
 fi
 # LAMMPS's Python module used in place (PYTHONPATH=$SRC/python) loads the liblammps.so

@@ -12,12 +12,18 @@ from bench import valve_speed_error as vse
 
 def test_defaults_marked_on_the_plot_are_the_decks(tiny_scene):
     """The 'default' points of the speed-error plot run what inputs/valve.in runs unasked:
-    its respa, cfl and skin (read from the deck), and so the step the deck takes itself."""
-    dflt = [s for s in vse.SETTINGS if s["role"] == "default"]
-    assert dflt and all(s["respa"] == s["dt_sp"] == vse.DEFAULTS["respa"] and s["c0"] is None
-                        and s["skin"] is None and s["cfl"] is None for s in dflt)
-    k = vse.knobs(dflt[0], tiny_scene)
-    assert k["dt"] == tiny_scene.step(respa=vse.DEFAULTS["respa"], cfl=vse.DEFAULTS["cfl"])["dt"]
+    its respa rule (auto: Verlet at tiny and small), cfl and skin (read from the deck), and so
+    the step the deck takes itself; exactly one setting per preset is it."""
+    from geometry import scene as scenes
+    for preset in ("tiny", "small"):
+        sc = tiny_scene if preset == "tiny" else scenes.ensure("small", 1, png=False)
+        dflt = [s for s in vse.SETTINGS if s["preset"] == preset and vse.is_default(s, sc)]
+        assert len(dflt) == 1, (preset, dflt)
+        n = sc.step(respa=vse.DEFAULTS["respa"], cfl=vse.DEFAULTS["cfl"])["respa"]
+        s = dflt[0]
+        assert s["respa"] == s["dt_sp"] == n and s["c0"] is None and s["skin"] is None
+        k = vse.knobs(s, sc)
+        assert k["dt"] == sc.step(respa=vse.DEFAULTS["respa"], cfl=vse.DEFAULTS["cfl"])["dt"]
 
 
 def test_pareto_front_keeps_only_the_unbeaten():
@@ -87,7 +93,12 @@ def test_scaling_smoke_run(plugin_built, tmp_path):
         assert r["ms_per_step"] > 0 and r["steps"] > 0
     shipped = [r for r in rows if r["name"] == "profile-shipped"][0]
     verlet = [r for r in rows if r["name"] == "profile-verlet"][0]
-    assert shipped["respa"] == vse.DEFAULTS["respa"] and verlet["respa"] == 1
+    from geometry import scene as scenes
+    auto = scenes.load(scenes.scene_folder("tiny", 1)).step(respa=vse.DEFAULTS["respa"],
+                                                            cfl=vse.DEFAULTS["cfl"])["respa"]
+    assert shipped["respa"] == auto and verlet["respa"] == 1
+    before = [r for r in rows if r["name"] == "profile-before-16"][0]
+    assert before["respa"] == 4
     assert os.path.getsize(tmp_path / "scaling.png") > 1000
 
 
@@ -209,3 +220,47 @@ def test_eps_wall_contrast_smoke_run(plugin_built, tmp_path):
     assert on[("same", "1")] > on[("none", "1")] and on[("same", "2")] > on[("none", "2")]
     table = (out / "contrast.md").read_text()
     assert "| 1e-06 | agglomerates on a leaflet |" in table
+
+
+def _fake_run(folder, q_scale, agg_end, seed):
+    """A valve run folder as the deck and analysis.valve_plots leave it: a cycle of 3 s whose
+    flow is q_scale times a fixed waveform, and a mean agglomerate size rising to agg_end."""
+    folder.mkdir()
+    t = np.linspace(0.0, 3.0, 301)
+    q = q_scale * (np.sin(2 * np.pi * t / 3.0) + 0.2) * 1e-5
+    gap = 1e-3 + 0.5e-3 * np.sin(np.pi * t / 3.0)
+    rows = np.column_stack([t, q, 0.04 + 0.001 * seed + 0 * t, gap, 2e-3 - 0.5 * (gap - 1e-3),
+                            0 * t, 0 * t, 0 * t])
+    np.savetxt(folder / "valve_thermo.txt", rows)
+    (folder / "valve_run.txt").write_text(f"period 3.0\nseed {seed}\n")
+    with open(folder / "valve_agglomerates.csv", "w") as fh:
+        fh.write("frame,time,mean_size\n")
+        for k, tt in enumerate(np.linspace(0, 3, 7)):
+            fh.write(f"{k},{tt},{1 + (agg_end - 1) * tt / 3}\n")
+    return str(folder)
+
+
+def test_valve_compare_judges_differences_by_the_draws_spread(tmp_path):
+    """bench.valve_compare: a setting whose flow differs from the reference's by more than the
+    spread of the reference's two draws is outside the noise, one within it is inside; the
+    agglomerate size is read at the times asked."""
+    from bench import valve_compare as vc
+    runs = [("ref", _fake_run(tmp_path / "r1", 1.00, 4.0, 1)),
+            ("ref", _fake_run(tmp_path / "r2", 1.02, 4.2, 2)),
+            ("near", _fake_run(tmp_path / "n1", 1.01, 4.1, 1)),
+            ("far", _fake_run(tmp_path / "f1", 1.50, 6.0, 1))]
+    rows = vc.compare(runs, "ref", [1.5, 3.0])
+    get = {(r["setting"], r["observable"]): r for r in rows}
+    flow = get[("ref", "net_flow_per_cycle")]
+    assert flow["draws"] == 2 and flow["spread"] == pytest.approx(0.02 * flow["mean"] / 1.01,
+                                                                   rel=1e-6)
+    assert get[("near", "net_flow_per_cycle")]["within_noise"] is True
+    far = get[("far", "net_flow_per_cycle")]
+    assert far["within_noise"] is False and far["rel_diff"] == pytest.approx(1.5 / 1.01 - 1,
+                                                                             rel=1e-6)
+    assert get[("ref", "agg_3")]["mean"] == pytest.approx(4.1)
+    assert get[("far", "agg_1.5")]["mean"] == pytest.approx(3.5)
+    md = vc.markdown(rows, "ref")
+    assert "far - ref (within noise)" in md and "(no)" in md and "(yes)" in md
+    with pytest.raises(SystemExit, match="reference 'none'"):
+        vc.compare(runs, "none", [3.0])

@@ -190,6 +190,7 @@ def test_scene_round_trips_through_the_loader(scenes, tmp_path):
     assert st["dt"] == pytest.approx(min(st["dt_sp"], st["dt_ac"]), rel=1e-14)
     big = sc.step(respa=100, cfl=0.1)
     assert big["dt"] == pytest.approx(big["dt_ac"], rel=1e-14)      # the acoustic limit binds
+    assert st["respa"] == 1 and big["respa"] == 100
     assert sc.eps_scale == pytest.approx((sc.dx / 1e-4) ** 2, rel=1e-15)
     assert sc.F_table1 == pytest.approx(0.008 * sc.dx / 1e-4, rel=1e-15)
 
@@ -450,3 +451,21 @@ def test_data_file_loads_in_lammps(plugin_built, tmp_path, preset):
     assert {int(k[1:]): int(v) for k, v in t.items()} == {int(k): v for k, v in c["per_type"].items()}
     m = summary(res.stdout, "GEOMM")
     assert {int(k[1:]): int(v) for k, v in m.items()} == {int(k): v for k, v in c["per_mol"].items()}
+
+
+@pytest.mark.parametrize("preset, n", [("tiny", 1), ("small", 1), ("medium", 2), ("paper", 3)])
+def test_respa_auto_takes_the_fewest_springs_steps(scenes, preset, n):
+    """respa auto (the deck's default): the fewest springs' sub-steps N with N dt_sp >= dt_ac,
+    so that dt is the acoustic limit; under the similarity rules none at tiny and small,
+    where the springs' step (~ dx^2) is longer than the fluid's (~ dx)."""
+    from analysis.lmp import deck_defaults
+    from analysis.paths import VALVE_DECK
+    d = build.derived(scenes[preset])
+    vals = {k: d[k] for k in ("Kb_leaf", "mass_solid", "h", "c0")}
+    deck = deck_defaults(VALVE_DECK)
+    assert deck["respa"] == "auto"
+    st = rules.steps(vals, respa="auto", cfl=float(deck["cfl"]))
+    assert st["respa"] == n
+    assert (n - 1) * st["dt_sp"] < st["dt_ac"] <= n * st["dt_sp"]
+    assert st["dt"] == st["dt_ac"]
+    assert rules.steps(vals, respa=n, cfl=float(deck["cfl"])) == dict(st, respa_auto=st["respa_auto"])

@@ -115,7 +115,7 @@ def test_restart_mid_cycle_continues_exactly(plugin_built, tiny_geometry, tiny_s
     # not bit for bit, as LAMMPS restarts go: the continued run builds its neighbour lists
     # afresh (its pair sums run in another order), and its set-up forces see the solids'
     # end-of-step velocity where the straight run's saw the half-kicked one (the viscous
-    # coupling and fix viscous depend on it). After 223 more steps of the default respa 4
+    # coupling and fix viscous depend on it). After 223 more steps of respa 4 (the default then)
     # that leaves 2e-7 dx in positions and about 1e-8 m/s in velocities (measured: vx
     # 8.3e-9 m/s, 1.5e-4 of the largest speed at 6 ms, 5.5e-5 m/s, and 2e-7 of the paper's
     # 0.04 m/s), far below anything physical. (With the sticky particles started inside the 4-2 reach, before

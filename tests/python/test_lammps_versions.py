@@ -82,7 +82,8 @@ def _valve(tmp_path, name, tiny_geometry, nprocs, host, env=None, **var):
     out.mkdir()
     res = run_lmp(os.path.join(ROOT, "inputs", "valve.in"),
                   dict(geom=tiny_geometry, preset="tiny", time=0.003, period=0.6, nframes=2,
-                       dumpfmt="%.17g", out=out, **var), nprocs=nprocs, env=env, **host)
+                       dumpfmt="%.17g", out=out, **dict(dict(respa=4), **var)),
+                  nprocs=nprocs, env=env, **host)
     frames = read_frames(out / "valve.dump")
     return res, frames[-1][2]
 
@@ -95,7 +96,8 @@ def _diff(a, b):
 
 @pytest.mark.parametrize("nprocs", [1, 2])
 def test_valve_same_in_both_versions(plugin_built, tiny_geometry, tmp_path, nprocs):
-    """224 steps of the tiny valve (fluid, leaflets, sticky particles, contraction, respa):
+    """224 steps of the tiny valve (fluid, leaflets, sticky particles, contraction, respa 4,
+    which the tiny preset's default, Verlet, would not exercise):
     LAMMPS 2025 through both routes against Debian's lmp on as many ranks. The plugin does
     the same operations in the same order in both, and so does LAMMPS around it (neighbour
     lists, communication, bonds, fix viscous, respa): the states are identical, bit for bit,

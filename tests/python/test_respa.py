@@ -42,20 +42,25 @@ def half_cycles(plugin_built, tiny_geometry, tiny_scene, tmp_path_factory):
     damping per length and need the time to open) at Table 1's force, with Verlet and with 4
     spring sub-steps per step. The flow alone (eps = 1e-16): with the sticky particles'
     attraction on, the agglomerates that form in the flow make the two runs differ by chance
-    as much as by scheme (the largest opening by 20% at eps = 1e-6, 8% without)."""
+    as much as by scheme (the largest opening by 20% at eps = 1e-6, 8% without). The baseline
+    copy of the pair loop, so that the runs are the same on every x86-64 CPU: at 5 times the
+    calibrated force this case is chaotic, and round-off alone (the AVX-512 copy's fused
+    multiply-adds against the baseline's) moves respa 4's valve 2 by 13.5% of its opening
+    (RMS) and Verlet's by 3.8% (measured 15 Dec 2026)."""
     out = {}
     for respa in (1, 4):
         d = tmp_path_factory.mktemp(f"respa{respa}")
         run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.45, period=1.2,
-                           F=tiny_scene.F_table1, respa=respa, eps=1e-16, out=d, nframes=1))
+                           F=tiny_scene.F_table1, respa=respa, eps=1e-16, out=d, nframes=1,
+                           simd="baseline"))
         out[respa] = (d, read_series(str(d)))
     return out
 
 
 def test_respa_valve_follows_verlet(half_cycles, tiny_scene):
     """Valve 2 opens and valve 1 stays as with Verlet: each gap series within 10% of the
-    opening (RMS over the run; measured 3.1% and 6.3%), the largest opening within 20%
-    (6.8%), the median of the largest-speed series within 10% (3.2%); each takes the step the
+    opening (RMS over the run; measured 7.9% and 8.9%), the largest opening within 20%
+    (13%), the median of the largest-speed series within 10% (3.2%); each takes the step the
     deck's rule gives it. Not the peak speed, one particle's extreme: two respa runs that
     differ only in round-off (-var respa_inner all and auto) already differ in it by 13%,
     and in the gaps by 5-6.5% RMS, which bounds what this comparison can resolve."""

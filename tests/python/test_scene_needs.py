@@ -32,6 +32,20 @@ def test_excluding_fixed_pairs_changes_nothing(plugin_built, tiny_scene, tmp_pat
         assert np.array_equal(a[key][moving], b[key][moving]), key
 
 
+@pytest.mark.parametrize("respa", [1, 4])
+def test_enforce2d_on_the_bodies_only_changes_nothing(plugin_built, tiny_scene, tmp_path,
+                                                      respa):
+    """fix dmp/sph moves the fluid in x and y only and no force has a z part, so keeping just
+    fix nve's bodies in the plane (the deck's default) gives the run of enforce2d on every
+    atom, bit for bit, under Verlet and under respa; every atom stays at z = 0 and v_z = 0."""
+    a = _run(tiny_scene, tmp_path / "bodies", respa=respa, enforce2d="bodies", eps="6.4e-5")
+    b = _run(tiny_scene, tmp_path / "all", respa=respa, enforce2d="all", eps="6.4e-5")
+    for key in ("x", "y", "vx", "vy"):
+        assert np.array_equal(a[key], b[key]), key
+    assert not np.array_equal(a["vx"], 0 * a["vx"])      # the flow did move
+    assert not np.any(a["z"]) and not np.any(a["vz"])
+
+
 @pytest.mark.parametrize("balance", ["static", "dynamic"])
 def test_load_balance_gives_the_same_run(plugin_built, tiny_scene, tmp_path, balance):
     a = _run(tiny_scene, tmp_path / "np1")

@@ -62,6 +62,10 @@ def test_one_compressed_cycle(plugin_built, tiny_geometry, tiny_scene, tmp_path)
     # computes by the same rule, to the last bit
     deck = deck_defaults(DECK)
     assert dt == tiny_scene.step(respa=deck["respa"], cfl=deck["cfl"])["dt"]
+    # and so are its springs' sub-steps: respa auto, no sub-cycling at tiny (dt_sp > dt_ac)
+    rec = dict(ln.split() for ln in open(tmp_path / "valve_run.txt"))
+    assert deck["respa"] == "auto" and rec["respa_rule"] == "auto"
+    assert int(rec["respa"]) == tiny_scene.step(respa="auto", cfl=deck["cfl"])["respa"] == 1
     assert agg["time"][-1] == pytest.approx(frames[-1][0] * dt, rel=1e-9)
     summary = dict(ln.strip().split(",") for ln in open(tmp_path / "valve_summary.csv"))
     assert float(summary["net_flow_per_cycle"]) == pytest.approx(figs["net_flow_per_cycle"])
@@ -100,7 +104,7 @@ def test_dumps_end_at_the_last_step(plugin_built, tiny_geometry, tiny_scene, tmp
 
 
 @pytest.mark.parametrize("extra, rule", [({}, "acoustic"), ({"dt": 1e-5}, "user"),
-                                         ({"respa": 1}, "acoustic")])
+                                         ({"respa": 4}, "acoustic")])
 def test_run_record_holds_every_time_step_limit(plugin_built, tiny_geometry, tiny_scene,
                                                 tmp_path, extra, rule):
     """valve_run.txt gives each term's 1/omega, omega x the step it takes, the stiffest and

@@ -1,0 +1,171 @@
+"""Settings of the valve deck against each other, each over its sticky draws, on every
+observable: a change of the model (the time step, c0, sub-cycling) is judged on the flow, the
+valves and the agglomerates against the realisation noise (doc/performance.md, "Sub-cycling
+only where it pays").
+
+  /usr/bin/python3 -m bench.valve_compare --ref respa4 \\
+      --run respa4=DIR1 --run respa4=DIR2 --run verlet=DIR3 --run verlet=DIR4 \\
+      [--times 1 1.5 3] [--out DIR]
+
+Each --run NAME=FOLDER is one finished valve run: its valve_thermo.txt and valve_run.txt
+and, for the agglomerates, the valve_agglomerates.csv and valve_summary.csv of
+`python3 -m analysis.valve_plots FOLDER` (run first where they are missing). Runs of one
+NAME are draws of one setting (other seeds). Per setting, every observable's mean over its
+draws and their spread (largest minus smallest); against --ref, the difference of the means
+and the noise it is judged by: the larger of the two settings' spreads (so at least two
+draws of one of them are needed). Writes compare.csv and compare.md into --out; the table is
+printed either way.
+"""
+import argparse
+import csv
+import os
+import sys
+
+import numpy as np
+
+from analysis.cli import write_rows
+from analysis.valve_plots import flow_figures, read_run_record, read_series
+
+# (key, what, scale, unit) of the table's columns
+OBSERVABLES = [
+    ("vmax_median", "median of the largest speed", 1.0, "m/s"),
+    ("vmax", "largest speed", 1.0, "m/s"),
+    ("net_flow_per_cycle", "net flow per cycle", 1e6, "mm^2"),
+    ("backflow_fraction", "backflow", 1.0, ""),
+    ("gap1_min", "valve 1 gap, min", 1e3, "mm"),
+    ("gap1_max", "valve 1 gap, max", 1e3, "mm"),
+    ("gap2_min", "valve 2 gap, min", 1e3, "mm"),
+    ("gap2_max", "valve 2 gap, max", 1e3, "mm"),
+]
+SUMMARY_AGG = [("agglomerates_final_mean_near", "mean size near the leaflets, end"),
+               ("agglomerates_final_mean_far", "mean size away from them, end")]
+
+
+def run_option(text):
+    name, sep, folder = text.partition("=")
+    if not sep or not name or not folder:
+        raise argparse.ArgumentTypeError(f"--run takes NAME=FOLDER, got {text!r}")
+    return name, folder
+
+
+def observables(folder, times):
+    """One run's observables: the flow and the valves from its thermo series, the mean
+    agglomerate size at `times` and near / away from the leaflets at its end."""
+    if not os.path.isfile(os.path.join(folder, "valve_thermo.txt")):
+        raise SystemExit(f"valve_compare: {folder} holds no valve_thermo.txt (not a valve run)")
+    rec = read_run_record(folder)
+    s = read_series(folder)
+    out = flow_figures(s, float(rec.get("period", 3.0)))
+    out["vmax_median"] = float(np.median(s["vmax"]))
+    agg = os.path.join(folder, "valve_agglomerates.csv")
+    if os.path.isfile(agg):
+        a = np.genfromtxt(agg, delimiter=",", names=True)
+        for t in times:
+            if a["time"][0] <= t <= a["time"][-1] * (1 + 1e-9):
+                out[f"agg_{t:g}"] = float(np.interp(t, a["time"], a["mean_size"]))
+    summ = os.path.join(folder, "valve_summary.csv")
+    if os.path.isfile(summ):
+        with open(summ) as fh:
+            vals = dict(r for r in csv.reader(fh) if len(r) == 2)
+        for key, _ in SUMMARY_AGG:
+            if key in vals:
+                out[key] = float(vals[key])
+    return out
+
+
+def columns(times):
+    cols = [(k, what, scale, unit) for k, what, scale, unit in OBSERVABLES]
+    cols += [(f"agg_{t:g}", f"mean agglomerate size at {t:g} s", 1.0, "") for t in times]
+    cols += [(k, what, 1.0, "") for k, what in SUMMARY_AGG]
+    return cols
+
+
+def compare(runs, ref, times):
+    """runs: [(name, folder)] -> rows, one per setting and observable."""
+    by = {}
+    for name, folder in runs:
+        by.setdefault(name, []).append(observables(folder, times))
+    if ref not in by:
+        raise SystemExit(f"valve_compare: the reference {ref!r} is none of the --run names "
+                         f"{sorted(by)}")
+    rows = []
+    for key, what, scale, unit in columns(times):
+        def stats(draws):
+            v = np.array([d[key] for d in draws if key in d]) * scale
+            return (float(v.mean()), float(v.max() - v.min()) if len(v) > 1 else None,
+                    len(v)) if len(v) else (None, None, 0)
+        m_ref, s_ref, n_ref = stats(by[ref])
+        for name, draws in by.items():
+            m, s, n = stats(draws)
+            if m is None:
+                continue
+            spreads = [x for x in (s, s_ref) if x is not None]
+            noise = max(spreads) if spreads else None
+            diff = None if (m_ref is None or name == ref) else m - m_ref
+            rows.append(dict(observable=key, what=what, unit=unit, setting=name, draws=n,
+                             mean=m, spread=s, diff=diff,
+                             rel_diff=(diff / m_ref if diff is not None and m_ref else None),
+                             noise=noise if name != ref else s,
+                             within_noise=(None if diff is None or noise is None
+                                           else abs(diff) <= noise)))
+    return rows
+
+
+def fmt(v, spec=".4g"):
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    return format(v, spec)
+
+
+def markdown(rows, ref):
+    names = list(dict.fromkeys(r["setting"] for r in rows))
+    others = [n for n in names if n != ref]
+    head = (["observable", f"{ref} (mean, spread)"] +
+            [f"{n} (mean, spread)" for n in others] +
+            [f"{n} - {ref} (within noise)" for n in others])
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for key in dict.fromkeys(r["observable"] for r in rows):
+        rs = {r["setting"]: r for r in rows if r["observable"] == key}
+        first = next(iter(rs.values()))
+        label = first["what"] + (f" ({first['unit']})" if first["unit"] else "")
+
+        def cell(n):
+            r = rs.get(n)
+            return "" if r is None else f"{fmt(r['mean'])} ({fmt(r['spread'], '.2g')})"
+
+        def dcell(n):
+            r = rs.get(n)
+            if r is None or r["diff"] is None:
+                return ""
+            rel = f", {100 * r['rel_diff']:+.0f}%" if r["rel_diff"] is not None else ""
+            return f"{fmt(r['diff'], '+.3g')}{rel} ({fmt(r['within_noise'])})"
+
+        lines.append("| " + " | ".join([label, cell(ref)] + [cell(n) for n in others] +
+                                       [dcell(n) for n in others]) + " |")
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--run", type=run_option, action="append", required=True,
+                    metavar="NAME=FOLDER", help="a finished valve run of setting NAME")
+    ap.add_argument("--ref", required=True, help="the setting the others are compared with")
+    ap.add_argument("--times", type=float, nargs="+", default=[1.0, 1.5, 3.0],
+                    help="times (s) of the mean agglomerate size [1 1.5 3]")
+    ap.add_argument("--out", help="folder for compare.csv and compare.md")
+    a = ap.parse_args(argv)
+    rows = compare(a.run, a.ref, a.times)
+    text = markdown(rows, a.ref)
+    if a.out:
+        os.makedirs(a.out, exist_ok=True)
+        write_rows(os.path.join(a.out, "compare.csv"), rows)
+        with open(os.path.join(a.out, "compare.md"), "w") as fh:
+            fh.write(text + "\n")
+    print(text)
+    return rows
+
+
+if __name__ == "__main__":
+    sys.exit(0 if main() else 1)
