@@ -26,9 +26,10 @@ and is measured against the reference (small preset, Verlet, dt = dt_sp/2, c0 = 
 Cost is LAMMPS's loop time per simulated second on one core (two runs share the machine's
 two cores at a time, each on one rank). The Pareto front is the set of settings no other
 setting beats in both cost and error, over all settings and per preset (the preset fixes dx;
-the deck's defaults are the other knobs). The default of inputs/valve.in (-var respa, cfl,
-c0, skin as shipped: 4 spring sub-steps per step) is marked "default", the paper's scheme
-(Verlet at the springs' step) "paper".
+the deck's defaults are the other knobs). The setting inputs/valve.in runs unasked (its
+respa rule, cfl, c0, skin; respa auto is Verlet at tiny and small, so there the default is
+also the paper's scheme) is marked "default" (is_default), the paper's scheme (Verlet at the
+springs' step) "paper".
 A second sticky-particle draw (seed 2) of one setting per preset shows the realisation
 noise: errors below it do not rank settings.
 
