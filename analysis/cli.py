@@ -4,12 +4,19 @@ import argparse
 import csv
 
 
-def var_option(text):
-    """--var NAME=VALUE (an lmp -var of the deck) -> (NAME, VALUE)."""
-    key, sep, value = text.partition("=")
-    if not sep or not key or not value:
-        raise argparse.ArgumentTypeError(f"--var takes NAME=VALUE, got {text!r}")
-    return key, value
+def pair_option(flag, form):
+    """An argparse type for `flag FORM` options of the form NAME=VALUE (form names its two
+    parts in the error, e.g. "NAME=FOLDER") -> (NAME, VALUE)."""
+    def parse(text):
+        key, sep, value = text.partition("=")
+        if not sep or not key or not value:
+            raise argparse.ArgumentTypeError(f"{flag} takes {form}, got {text!r}")
+        return key, value
+    return parse
+
+
+# --var NAME=VALUE (an lmp -var of the deck)
+var_option = pair_option("--var", "NAME=VALUE")
 
 
 def positive(text):

@@ -23,7 +23,7 @@ import sys
 
 import numpy as np
 
-from analysis.cli import write_rows
+from analysis.cli import pair_option, write_rows
 from analysis.valve_plots import flow_figures, read_run_record, read_series
 
 # (key, what, scale, unit) of the table's columns
@@ -39,13 +39,6 @@ OBSERVABLES = [
 ]
 SUMMARY_AGG = [("agglomerates_final_mean_near", "mean size near the leaflets, end"),
                ("agglomerates_final_mean_far", "mean size away from them, end")]
-
-
-def run_option(text):
-    name, sep, folder = text.partition("=")
-    if not sep or not name or not folder:
-        raise argparse.ArgumentTypeError(f"--run takes NAME=FOLDER, got {text!r}")
-    return name, folder
 
 
 def observables(folder, times):
@@ -149,7 +142,7 @@ def markdown(rows, ref):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--run", type=run_option, action="append", required=True,
+    ap.add_argument("--run", type=pair_option("--run", "NAME=FOLDER"), action="append", required=True,
                     metavar="NAME=FOLDER", help="a finished valve run of setting NAME")
     ap.add_argument("--ref", required=True, help="the setting the others are compared with")
     ap.add_argument("--times", type=float, nargs="+", default=[1.0, 1.5, 3.0],

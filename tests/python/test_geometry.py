@@ -468,4 +468,4 @@ def test_respa_auto_takes_the_fewest_springs_steps(scenes, preset, n):
     assert st["respa"] == n
     assert (n - 1) * st["dt_sp"] < st["dt_ac"] <= n * st["dt_sp"]
     assert st["dt"] == st["dt_ac"]
-    assert rules.steps(vals, respa=n, cfl=float(deck["cfl"])) == dict(st, respa_auto=st["respa_auto"])
+    assert rules.steps(vals, respa=n, cfl=float(deck["cfl"])) == st
