@@ -171,10 +171,12 @@ def plot(path, strong, weak):
 # copy of the pair loop, enforce2d on every atom), the same scene and code, so that the gain
 # is measured in one run
 PROFILE_VARIANTS = (("shipped", {}), ("verlet", {"respa": 1}),
-                    ("before-16", {"respa": 4, "respa_inner": "all", "simd": "baseline",
-                                   "enforce2d": "all"}),
-                    ("respa4", {"respa": 4}), ("exclude-no", {"exclude": "no"}),
-                    ("respa6", {"respa": 6}))
+                    ("before-16", {"respa": 4, "subcycle": "respa", "respa_inner": "all",
+                                   "simd": "baseline", "enforce2d": "all"}),
+                    ("respa-auto", {"subcycle": "respa"}),
+                    ("respa4", {"respa": 4, "subcycle": "respa"}),
+                    ("lsm4", {"respa": 4}), ("exclude-no", {"exclude": "no"}),
+                    ("lsm6", {"respa": 6}))
 
 
 def profile_table(prof, preset="paper"):
@@ -196,9 +198,11 @@ def profile_kv(prof):
               ms_step_before16=prof["before-16"]["ms_per_step"],
               step_vs_before16=base["ms_per_step"] / prof["before-16"]["ms_per_step"],
               speedup_exclude=prof["exclude-no"]["loop"] / base["loop"],
+              step_vs_respa_auto=base["ms_per_step"] / prof["respa-auto"]["ms_per_step"],
               shipped_gain=prof["verlet"]["s_per_sim_s"] / base["s_per_sim_s"],
               respa4_gain=prof["verlet"]["s_per_sim_s"] / prof["respa4"]["s_per_sim_s"],
-              respa6_gain=prof["verlet"]["s_per_sim_s"] / prof["respa6"]["s_per_sim_s"])
+              lsm4_gain=prof["verlet"]["s_per_sim_s"] / prof["lsm4"]["s_per_sim_s"],
+              lsm6_gain=prof["verlet"]["s_per_sim_s"] / prof["lsm6"]["s_per_sim_s"])
     return " ".join(f"{k}={v:.4g}" for k, v in kv.items())
 
 

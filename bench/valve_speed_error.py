@@ -10,8 +10,10 @@ for speed:
   resolution dx    preset tiny (dx = 0.8 mm, 3,556 particles) or small (0.4 mm, 11,796)
   time step        dt as a multiple of the springs' step dt_sp = 1/sqrt(12 Kb_leaf/m)
   sound speed c0   -var c0 (10 m/s in the paper)
-  sub-cycling      -var respa N: the springs take N sub-steps of dt/N (run_style respa),
-                   with the sticky 4-2 forces (-var respa_sticky inner) or without (outer)
+  sub-cycling      -var respa N: the springs take N sub-steps of dt/N (fix dmp/lsm, the
+                   deck's default, every other force on the outer step; "-respa" in a
+                   setting's name: LAMMPS's run_style respa, the sticky 4-2 forces on its
+                   inner level with the springs)
   neighbour skin   -var skin (x h)
 
 and is measured against the reference (small preset, Verlet, dt = dt_sp/2, c0 = 10 m/s):
@@ -41,6 +43,7 @@ speed_error.csv, speed_error.md (the table), speed_error.png; the last stdout li
 key=value pairs (cost and error of each setting, the speed-up at equal error).
 """
 import argparse
+import math
 import csv
 import os
 import re
@@ -62,9 +65,9 @@ EPS_PAPER = 1e-5    # J per m at the paper's dx; each preset runs it x its eps_s
 
 
 def setting(name, preset, dt_sp=1.0, respa=1, c0=None, skin=None, cfl=None, seed=1, role="",
-            sticky="inner"):
+            subcycle="lsm"):
     return dict(name=name, preset=preset, dt_sp=dt_sp, respa=respa, c0=c0, skin=skin, cfl=cfl,
-                seed=seed, role=role, sticky=sticky)
+                seed=seed, role=role, subcycle=subcycle)
 
 
 # the shipped defaults, as inputs/valve.in declares them
@@ -77,7 +80,7 @@ SETTINGS = [
     setting("s-respa2", "small", dt_sp=2, respa=2),
     setting("s-respa4", "small", dt_sp=4, respa=4),
     setting("s-respa6", "small", dt_sp=6, respa=6),
-    setting("s-respa4-sticky-outer", "small", dt_sp=4, respa=4, sticky="outer"),
+    setting("s-respa4-respa", "small", dt_sp=4, respa=4, subcycle="respa"),
     setting("s-respa4-seed2", "small", dt_sp=4, respa=4, seed=2, role="noise"),
     setting("s-respa4-skin0.1", "small", dt_sp=4, respa=4, skin=0.1),
     setting("s-respa10-c0_5", "small", dt_sp=10, respa=10, c0=5),
@@ -106,7 +109,7 @@ def is_default(s, scene):
     sub-steps by the deck's rule (respa auto: 1 at tiny and small, where the default is then
     also the paper's scheme, Verlet at the smaller of the springs' and the acoustic step)."""
     n = scene.step(respa=DEFAULTS["respa"], cfl=DEFAULTS["cfl"])["respa"]
-    return (s["respa"] == n and s["dt_sp"] == n and s["seed"] == 1 and s["sticky"] == "inner"
+    return (s["respa"] == n and s["dt_sp"] == n and s["seed"] == 1 and s["subcycle"] == "lsm"
             and not (s["c0"] or s["cfl"] or s["skin"]) and s["role"] != "reference")
 
 
@@ -140,7 +143,7 @@ class Job:
                  time=self.args.time, period=PERIOD, F=scene.F_table1,
                  eps=EPS_PAPER * scene.eps_scale, out=self.folder, nframes=2,
                  dt=repr(k["dt"]), respa=s["respa"], c0=k["c0"], cfl=k["cfl"], skin=k["skin"],
-                 respa_sticky=s["sticky"])
+                 subcycle=s["subcycle"])
         self.t0 = time.time()
         self.proc = lmp.start(deck, v, lmp=self.args.lmp, screen="none",
                               log=os.path.join(self.folder, "log.lammps"))
@@ -198,6 +201,14 @@ def run_all(jobs, njobs):
     return done, failed
 
 
+def relative(diff, scale):
+    """diff / scale; a reference that did not move (scale 0: a smoke run too short for the
+    valve to open) gives 0 for no difference and inf for any, never a NaN"""
+    if scale != 0:
+        return diff / scale
+    return 0.0 if diff == 0 else math.inf
+
+
 def errors_against(r, ref, other=None):
     """The four relative errors of result r against the reference result; with other, the
     differences between r and other on the reference's scales (the realisation noise)."""
@@ -206,10 +217,10 @@ def errors_against(r, ref, other=None):
     excursion = max(np.max(np.abs(ref["series"][g] - ref["series"][g][0])) for g in ("gap1", "gap2"))
     diffs = [np.interp(t, r["series"]["time"], r["series"][g]) -
              np.interp(t, other["series"]["time"], other["series"][g]) for g in ("gap1", "gap2")]
-    e = dict(e_flow=abs(r["mean_flow"] - other["mean_flow"]) / abs(ref["mean_flow"]),
-             e_vmax=abs(r["vmax"] - other["vmax"]) / ref["vmax"],
-             e_gap=float(np.sqrt(np.mean(np.concatenate(diffs) ** 2)) / excursion),
-             e_agg=abs(r["agg"] - other["agg"]) / ref["agg"])
+    e = dict(e_flow=relative(abs(r["mean_flow"] - other["mean_flow"]), abs(ref["mean_flow"])),
+             e_vmax=relative(abs(r["vmax"] - other["vmax"]), ref["vmax"]),
+             e_gap=relative(float(np.sqrt(np.mean(np.concatenate(diffs) ** 2))), excursion),
+             e_agg=relative(abs(r["agg"] - other["agg"]), ref["agg"]))
     e["error"] = max(e.values())
     e["error_mech"] = max(e["e_flow"], e["e_vmax"], e["e_gap"])
     return e

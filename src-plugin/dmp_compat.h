@@ -3,7 +3,8 @@
    The few LAMMPS interfaces that changed between the versions dmpvalve
    builds against. CMake probes the LAMMPS tree and defines
    DMP_HAVE_FORWARD_COMM_OBJECT when Comm::forward_comm(Pair *) exists
-   (LAMMPS 24 Mar 2022 and later; older trees have forward_comm_pair()),
+   (LAMMPS 24 Mar 2022 and later; older trees have forward_comm_pair() and
+   forward_comm_fix(), likewise for reverse_comm),
    and DMP_HAVE_GET_FIX_BY_STYLE when Modify::get_fix_by_style() does
    (not in 29 Sep 2021, which offers only the nfix / fix[] arrays).
 ------------------------------------------------------------------------- */
@@ -37,6 +38,25 @@ namespace DMP {
     comm->reverse_comm(obj);
 #else
     comm->reverse_comm_pair(obj);
+#endif
+  }
+
+  // a fix's own forward and reverse communication (comm_forward / comm_reverse values per atom)
+  inline void forward_comm_fix(Comm *comm, Fix *fix)
+  {
+#ifdef DMP_HAVE_FORWARD_COMM_OBJECT
+    comm->forward_comm(fix);
+#else
+    comm->forward_comm_fix(fix);
+#endif
+  }
+
+  inline void reverse_comm_fix(Comm *comm, Fix *fix)
+  {
+#ifdef DMP_HAVE_FORWARD_COMM_OBJECT
+    comm->reverse_comm(fix);
+#else
+    comm->reverse_comm_fix(fix);
 #endif
   }
 

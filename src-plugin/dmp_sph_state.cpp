@@ -119,6 +119,16 @@ void DMP::check_masses(LAMMPS *lmp, const char *caller)
                       caller, t, t);
 }
 
+bigint DMP::count_in_all_groups(LAMMPS *lmp, int bits)
+{
+  const int *mask = lmp->atom->mask;
+  bigint mine = 0, all = 0;
+  for (int i = 0; i < lmp->atom->nlocal; i++)
+    if ((mask[i] & bits) == bits) mine++;
+  MPI_Allreduce(&mine, &all, 1, MPI_LMP_BIGINT, MPI_SUM, lmp->world);
+  return all;
+}
+
 /* ----------------------------------------------------------------------
    the restart file's fix lists (Modify keeps them protected until the
    first init consumes them): read through pointers to members, formed in

@@ -42,6 +42,10 @@ namespace DMP {
   // stops with a named error unless every type has a mass (or atoms carry rmass)
   void check_masses(LAMMPS *lmp, const char *caller);
 
+  // the atoms, over all ranks, whose mask holds every bit of 'bits' (e.g. the atoms in
+  // two groups at once, for the double-integration checks)
+  bigint count_in_all_groups(LAMMPS *lmp, int bits);
+
   // OR of the group bits of every fix dmp/sph that moves its atoms (its
   // time_integrate flag, 0 for 'stationary'): those atoms carry a velocity
   // estimate; all others enter with their velocity v. nfix, if given,

@@ -25,7 +25,8 @@ using namespace LAMMPS_NS;
 using namespace DMP;
 
 WallMirror::WallMirror(LAMMPS *lmp) :
-    Pointers(lmp), uvisc(nullptr), stage(IDLE), stale(1), nmax(0), wallsum(nullptr)
+    Pointers(lmp), uvisc(nullptr), stage(IDLE), stale(1), nmax(0), wallsum(nullptr),
+    comm_takes_part(nullptr), comm_fluid_groupbit(0), comm_vest(nullptr)
 {
 }
 
@@ -36,7 +37,7 @@ WallMirror::~WallMirror()
 }
 
 void WallMirror::compute(Pair *pair, NeighList *list, double **support, const int *takes_part,
-                         int fluid_groupbit, const SPHStateIndex &state)
+                         int fluid_groupbit, const SPHStateIndex &state, bool walls_only)
 {
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
@@ -57,7 +58,7 @@ void WallMirror::compute(Pair *pair, NeighList *list, double **support, const in
   }
 
   auto is_wall = [&](int k) {
-    return takes_part[type[k]] && !(mask[k] & fluid_groupbit);
+    return WallMirror::is_wall(type[k], mask[k], takes_part, fluid_groupbit);
   };
   auto is_fluid = [&](int k) {
     return takes_part[type[k]] && (mask[k] & fluid_groupbit);
@@ -77,10 +78,15 @@ void WallMirror::compute(Pair *pair, NeighList *list, double **support, const in
         }
       }
     }
+    walls.clear();
+    for (int i = 0; i < nlocal; i++)
+      if (is_wall(i)) walls.push_back(i);
     stale = 0;
   }
 
-  for (int i = 0; i < nall; i++)
+  // the sums of the owned walls and of every ghost (a ghost's goes back to its owner)
+  for (const int i : walls) wallsum[i][0] = wallsum[i][1] = wallsum[i][2] = wallsum[i][3] = 0.0;
+  for (int i = nlocal; i < nall; i++)
     wallsum[i][0] = wallsum[i][1] = wallsum[i][2] = wallsum[i][3] = 0.0;
 
   for (size_t k = 0; k < wallpairs.size(); k += 2) {
@@ -103,21 +109,36 @@ void WallMirror::compute(Pair *pair, NeighList *list, double **support, const in
     DMP::reverse_comm(comm, pair);
   }
 
-  for (int i = 0; i < nlocal; i++) {
+  // the walls' mirrored velocities (vest for a wall without fluid within reach); the fluid's
+  // rows are vest itself, copied only for a caller that reads every row of uvisc
+  if (!walls_only)
+    for (int i = 0; i < nlocal; i++)
+      for (int d = 0; d < 3; d++) uvisc[i][d] = vest[i][d];
+  for (const int i : walls) {
     for (int d = 0; d < 3; d++) uvisc[i][d] = vest[i][d];
-    if (is_wall(i) && wallsum[i][3] > 0.0)
+    if (wallsum[i][3] > 0.0)
       for (int d = 0; d < dim; d++) uvisc[i][d] = 2.0 * v[i][d] - wallsum[i][d] / wallsum[i][3];
   }
+  comm_takes_part = takes_part;
+  comm_fluid_groupbit = fluid_groupbit;
+  comm_vest = vest;
   stage = FORWARD;
   DMP::forward_comm(comm, pair);
   stage = IDLE;
 }
 
+// every ghost gets its owner's velocity of the viscous term: a wall's uvisc, the fluid's vest
 int WallMirror::pack_forward(int n, const int *list, double *buf) const
 {
+  const int *type = atom->type;
+  const int *mask = atom->mask;
   int m = 0;
-  for (int k = 0; k < n; k++)
-    for (int d = 0; d < 3; d++) buf[m++] = uvisc[list[k]][d];
+  for (int k = 0; k < n; k++) {
+    const int j = list[k];
+    const double *u =
+        is_wall(type[j], mask[j], comm_takes_part, comm_fluid_groupbit) ? uvisc[j] : comm_vest[j];
+    for (int d = 0; d < 3; d++) buf[m++] = u[d];
+  }
   return m;
 }
 
@@ -190,12 +211,12 @@ void NoSlipPair::parse_noslip(int narg, char **arg, bool strict, const char *coe
   }
 }
 
-double **NoSlipPair::viscous_velocities(double **support, const int *takes_part)
+double **NoSlipPair::viscous_velocities(double **support, const int *takes_part, bool walls_only)
 {
   vest_from_v(atom, state, vest_groupbit);
   DMP::forward_comm(comm, this);
   if (noslip != NOSLIP_MIRROR) return state_vest(atom, state);
-  mirror->compute(this, list, support, takes_part, vest_groupbit, state);
+  mirror->compute(this, list, support, takes_part, vest_groupbit, state, walls_only);
   return mirror->uvisc;
 }
 

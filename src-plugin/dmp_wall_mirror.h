@@ -45,11 +45,21 @@ namespace DMP {
     // wall: atoms of a type with takes_part[type] outside it. support[i][j]
     // is the kernel support of the type pair. Needs rho/vest of ghosts
     // already forward-communicated. Calls back pair for communication.
+    // walls_only: uvisc is filled for the walls and the ghosts only, and the
+    // caller takes vest for every other atom (is_wall() tells them apart): the
+    // fluid's velocities are not copied once more every step
     void compute(Pair *pair, NeighList *list, double **support, const int *takes_part,
-                 int fluid_groupbit, const SPHStateIndex &state);
+                 int fluid_groupbit, const SPHStateIndex &state, bool walls_only);
 
-    // velocity for the viscous term, valid after compute(): [nall][3]
+    // velocity for the viscous term, valid after compute(): [nall][3] (with
+    // walls_only, the rows of walls and ghosts)
     double **uvisc;
+
+    // the atom takes the mirrored velocity (a wall), with compute()'s arguments
+    static bool is_wall(int type, int mask, const int *takes_part, int fluid_groupbit)
+    {
+      return takes_part[type] && !(mask & fluid_groupbit);
+    }
 
     // the pair's pack/unpack hooks delegate here while comm_active()
     bool comm_active() const { return stage != IDLE; }
@@ -69,6 +79,11 @@ namespace DMP {
     int nmax;
     double **wallsum;              // Shepard sums: 3 velocity components, then the weight
     std::vector<int> wallpairs;    // fluid-wall pairs of the current list, as (i, j)
+    std::vector<int> walls;        // the owned walls, in the order of the current list's atoms
+    // what pack_forward needs to tell walls from fluid during compute()
+    const int *comm_takes_part;
+    int comm_fluid_groupbit;
+    double **comm_vest;
   };
 
   class NoSlipPair : public Pair {
@@ -110,7 +125,8 @@ namespace DMP {
     // of the atoms of types with takes_part[type] outside vest_groupbit (support: the
     // kernel support per type pair). Returns the velocity of the viscous term of owned and
     // ghost atoms: the mirror's uvisc with noslip mirror, otherwise vest.
-    double **viscous_velocities(double **support, const int *takes_part);
+    // walls_only: as WallMirror::compute's (the caller takes vest for the fluid's rows)
+    double **viscous_velocities(double **support, const int *takes_part, bool walls_only = false);
 
     // the style's own reverse communication, outside the mirror's (default: none)
     virtual int pack_reverse_own(int, int, double *) { return 0; }

@@ -22,6 +22,7 @@
 #include "version.h"
 
 #include "fix_dmp_contract.h"
+#include "fix_dmp_lsm.h"
 #include "fix_dmp_sph.h"
 #include "pair_dmp_fsi.h"
 #include "pair_dmp_lj42.h"
@@ -71,6 +72,8 @@ const StyleEntry STYLES[] = {
      &create_fix<FixDMPSPH>},
     {FIX, "dmp/contract", "pulsed contraction force on two flexible wall sections, alternating",
      nullptr, &create_fix<FixDMPContract>},
+    {FIX, "dmp/lsm", "velocity Verlet for LSM bodies, their springs (bonds) sub-cycled", nullptr,
+     &create_fix<FixDMPLSM>},
 };
 
 // LAMMPS_VERSION of the tree we were compiled against ("29 Sep 2021")

@@ -154,11 +154,7 @@ void FixDMPContract::init()
   DMP::check_restart_ids(lmp, this, restart_ids, "its contraction clock");
 
   // an atom in both sections would be pulled in both halves of the cycle
-  const int both = sec_bit[0] | sec_bit[1] | groupbit;
-  bigint mine = 0, nboth = 0;
-  for (int i = 0; i < atom->nlocal; i++)
-    if ((atom->mask[i] & both) == both) mine++;
-  MPI_Allreduce(&mine, &nboth, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  const bigint nboth = DMP::count_in_all_groups(lmp, sec_bit[0] | sec_bit[1] | groupbit);
   if (nboth > 0)
     error->all(FLERR,
                "fix {} dmp/contract: {} atoms of the fix group are in both section1 group '{}' "

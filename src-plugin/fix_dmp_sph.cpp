@@ -276,17 +276,12 @@ void FixDMPSPH::init()
 
 void FixDMPSPH::check_integrators()
 {
-  const int *mask = atom->mask;
-  const int nlocal = atom->nlocal;
   for (int k = 0; k < modify->nfix; k++) {
     Fix *other = modify->fix[k];
     if (other == this) continue;
     auto *sph = dynamic_cast<FixDMPSPH *>(other);
     if (!sph && (stationary || !other->time_integrate)) continue;
-    bigint mine = 0, both = 0;
-    for (int i = 0; i < nlocal; i++)
-      if ((mask[i] & groupbit) && (mask[i] & other->groupbit)) mine++;
-    MPI_Allreduce(&mine, &both, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+    const bigint both = DMP::count_in_all_groups(lmp, groupbit | other->groupbit);
     if (both == 0) continue;
     if (sph) {
       error->all(FLERR,

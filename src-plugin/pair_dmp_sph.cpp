@@ -773,7 +773,9 @@ void PairDMPSPH::prepare_step()
   std::memset(drho, 0, sizeof(double) * nall);
 
   // walls: the SPH atoms no moving fix dmp/sph integrates
-  double **uvisc = viscous_velocities(cut, has_eos);
+  // with mirror walls, uvisc holds the walls' (and the ghosts') rows; the fluid takes vest
+  double **uvisc = viscous_velocities(cut, has_eos, true);
+  const int *mask = atom->mask;
 
   // ghosts' arrays are only valid after the forward communication
   const double *rho = DMP::state_rho(atom, state);
@@ -810,8 +812,12 @@ void PairDMPSPH::prepare_step()
       p[2 * dim + 1] = 0.0;
     }
     p[2 * dim + 2] = m;
-    if (use_mirror)
-      for (int d = 0; d < dim; d++) p[2 * dim + 3 + d] = uvisc[i][d];
+    if (use_mirror) {
+      const bool ghost_or_wall = i >= nlocal ||
+          DMP::WallMirror::is_wall(t, mask[i], has_eos, vest_groupbit);
+      const double *u = ghost_or_wall ? uvisc[i] : vest[i];
+      for (int d = 0; d < dim; d++) p[2 * dim + 3 + d] = u[d];
+    }
   }
   // what a bad density packed is never read: the run stops here
   if (!all_ok) report_bad_density();

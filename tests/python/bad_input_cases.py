@@ -96,6 +96,14 @@ def case(cid, what, expect, change=None, add=(), base=None, valve=None, valve_ed
                 reason=reason)
 
 
+def lsm_case(cid, what, expect, args, before=(), after=()):
+    """A fix dmp/lsm case: the FSI box's solid particles (type 3) under 'fix lsm solid
+    dmp/lsm ARGS', with `before` and `after` lines around it."""
+    return case(cid, what, expect, base=FSI_LINES,
+                add=["group solid type 3", *before, f"fix lsm solid dmp/lsm {args}".rstrip(),
+                     *after])
+
+
 CASES = [
     # --- pair_style dmp/sph ------------------------------------------------------------------
     case("sph-missing-coeff", "pair_coeff of dmp/sph with a coefficient missing",
@@ -196,6 +204,8 @@ CASES = [
          valve={"c0": "2"}),
     case("valve-bad-exclude", "valve deck with exclude neither yes nor no",
          "exclude = maybe must be yes or no", valve={"exclude": "maybe"}),
+    case("valve-bad-subcycle", "valve deck with an unknown way of sub-stepping the springs",
+         "subcycle = fix must be lsm", valve={"subcycle": "fix"}),
     case("valve-bad-enforce2d", "valve deck with enforce2d on an unknown group",
          "enforce2d = fluid must be bodies or all", valve={"enforce2d": "fluid"}),
     case("valve-bad-balance", "valve deck with an unknown load-balance mode",
@@ -272,6 +282,24 @@ CASES = [
     case("respa-sph-inner", "run_style respa with the pair styles on the inner level",
          "run_style respa computes pair_style dmp/sph on level 2 of 3",
          add=["run_style respa 3 2 2 bond 1 pair 2"]),
+    # --- fix dmp/lsm -------------------------------------------------------------------------------
+    lsm_case("lsm-substeps-zero", "fix dmp/lsm with no spring sub-steps",
+             "substeps 0 must be a whole number >= 1", "substeps 0"),
+    lsm_case("lsm-substeps-fraction", "fix dmp/lsm with a fractional number of sub-steps",
+             "substeps 2.5 must be a whole number >= 1", "substeps 2.5"),
+    lsm_case("lsm-substeps-missing", "fix dmp/lsm's substeps keyword without its number",
+             "keyword 'substeps' needs a whole number N >= 1", "substeps"),
+    lsm_case("lsm-unknown-keyword", "unknown fix dmp/lsm keyword",
+             "unknown keyword 'steps'; the only keyword is 'substeps N'", "steps 3"),
+    lsm_case("lsm-under-respa", "fix dmp/lsm under run_style respa",
+             "dmp/lsm sub-cycles the springs itself, under run_style verlet", "substeps 2",
+             before=["bond_style harmonic", "bond_coeff 1 1e5 1e-4"],
+             after=["run_style respa 2 2 bond 1 pair 2"]),
+    lsm_case("lsm-no-bond-style", "fix dmp/lsm sub-cycling springs without a bond style",
+             "substeps 3 sub-cycles the springs, but there is no bond style", "substeps 3"),
+    lsm_case("lsm-also-nve", "fix nve on the bodies besides fix dmp/lsm",
+             "atoms of its group 'solid' are also integrated by fix nve2 (nve, group 'solid')",
+             "", after=["fix nve2 solid nve"]),
     # --- the scene: contraction, exclusions, the sticky potential --------------------------------
     case("contract-same-group", "fix dmp/contract with one group as both sections",
          "section1 and section2 are the same group 'sec1'",
@@ -360,6 +388,11 @@ VALID = [
     case("valid-fix-nve-on-solids", "fix nve on the dmp/fsi solids, fix dmp/sph on the fluid",
          None, base=FSI_LINES, add=["group solid type 3", "fix lsm solid nve"],
          reason="the solids' own integrator; dmp/fsi couples them to the fluid (doc/lsm.md)"),
+    case("valid-lsm-one-substep-no-bonds", "fix dmp/lsm with its default single sub-step on "
+         "solids without springs", None, base=FSI_LINES,
+         add=["group solid type 3", "fix lsm solid dmp/lsm"],
+         reason="one sub-step is plain velocity Verlet (fix nve's run, bit for bit), which "
+                "needs no bonds (doc/fix_dmp_lsm.md)"),
 ]
 
 

@@ -94,17 +94,20 @@ def _diff(a, b):
             for f in ("x", "y", "vx", "vy")}
 
 
+@pytest.mark.parametrize("subcycle", ["lsm", "respa"])
 @pytest.mark.parametrize("nprocs", [1, 2])
-def test_valve_same_in_both_versions(plugin_built, tiny_geometry, tmp_path, nprocs):
-    """224 steps of the tiny valve (fluid, leaflets, sticky particles, contraction, respa 4,
-    which the tiny preset's default, Verlet, would not exercise):
+def test_valve_same_in_both_versions(plugin_built, tiny_geometry, tmp_path, nprocs, subcycle):
+    """224 steps of the tiny valve (fluid, leaflets, sticky particles, contraction, 4 spring
+    sub-steps, which the tiny preset's default, Verlet, would not exercise; under fix dmp/lsm
+    and under run_style respa):
     LAMMPS 2025 through both routes against Debian's lmp on as many ranks. The plugin does
     the same operations in the same order in both, and so does LAMMPS around it (neighbour
     lists, communication, bonds, fix viscous, respa): the states are identical, bit for bit,
     as 17-digit dumps (measured over 1490 steps too)."""
-    _, ref = _valve(tmp_path, "debian", tiny_geometry, nprocs, DEBIAN)
+    _, ref = _valve(tmp_path, "debian", tiny_geometry, nprocs, DEBIAN, subcycle=subcycle)
     for route, (extra, loaded) in ROUTES.items():
-        res, new = _valve(tmp_path, f"{route}_np{nprocs}", tiny_geometry, nprocs, NEW, **extra)
+        res, new = _valve(tmp_path, f"{route}_np{nprocs}", tiny_geometry, nprocs, NEW,
+                          subcycle=subcycle, **extra)
         assert loaded in res.stdout
         d = _diff(ref, new)
         assert max(d.values()) == 0.0, (route, nprocs, d)

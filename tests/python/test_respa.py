@@ -48,23 +48,25 @@ def half_cycles(plugin_built, tiny_geometry, tiny_scene, tmp_path_factory):
     multiply-adds against the baseline's) moves respa 4's valve 2 by 13.5% of its opening
     (RMS) and Verlet's by 3.8% (measured 15 Dec 2026)."""
     out = {}
-    for respa in (1, 4):
-        d = tmp_path_factory.mktemp(f"respa{respa}")
+    for name, respa, subcycle in (("verlet", 1, "lsm"), ("respa", 4, "respa"), ("lsm", 4, "lsm")):
+        d = tmp_path_factory.mktemp(name)
         run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.45, period=1.2,
-                           F=tiny_scene.F_table1, respa=respa, eps=1e-16, out=d, nframes=1,
-                           simd="baseline"))
-        out[respa] = (d, read_series(str(d)))
+                           F=tiny_scene.F_table1, respa=respa, subcycle=subcycle, eps=1e-16,
+                           out=d, nframes=1, simd="baseline"))
+        out[name] = (d, read_series(str(d)))
     return out
 
 
-def test_respa_valve_follows_verlet(half_cycles, tiny_scene):
-    """Valve 2 opens and valve 1 stays as with Verlet: each gap series within 10% of the
+@pytest.mark.parametrize("scheme", ["respa", "lsm"])
+def test_respa_valve_follows_verlet(half_cycles, tiny_scene, scheme):
+    """4 spring sub-steps under run_style respa and under fix dmp/lsm (the deck's default
+    way). Valve 2 opens and valve 1 stays as with Verlet: each gap series within 10% of the
     opening (RMS over the run; measured 7.9% and 8.9%), the largest opening within 20%
     (13%), the median of the largest-speed series within 10% (3.2%); each takes the step the
     deck's rule gives it. Not the peak speed, one particle's extreme: two respa runs that
     differ only in round-off (-var respa_inner all and auto) already differ in it by 13%,
     and in the gaps by 5-6.5% RMS, which bounds what this comparison can resolve."""
-    (d1, a), (d4, b) = half_cycles[1], half_cycles[4]
+    (d1, a), (d4, b) = half_cycles["verlet"], half_cycles[scheme]
     excursion = np.max(np.abs(a["gap2"] - a["gap2"][0]))
     assert excursion > 0.2e-3  # the valve does open, so the comparison means something
     for g in ("gap1", "gap2"):
@@ -80,16 +82,22 @@ def test_respa_valve_follows_verlet(half_cycles, tiny_scene):
         assert r["respa"] == str(respa)
         assert float(r["dt"]) == pytest.approx(tiny_scene.step(respa=respa, cfl=cfl)["dt"],
                                                rel=1e-12)
+    assert rec[1]["subcycle"] == scheme
     assert len(a["time"]) == len(b["time"])
 
 
-def test_respa_same_run_on_1_and_2_ranks(plugin_built, tiny_geometry, tiny_scene, tmp_path):
+@pytest.mark.parametrize("subcycle", ["respa", "lsm"])
+def test_respa_same_run_on_1_and_2_ranks(plugin_built, tiny_geometry, tiny_scene, tmp_path,
+                                         subcycle):
+    """The tiny valve, 4 spring sub-steps under run_style respa and under fix dmp/lsm: the
+    2-rank run equals the 1-rank run within round-off."""
     dumps = []
     for nprocs in (1, 2):
         out = tmp_path / f"np{nprocs}"
         out.mkdir()
         run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.01, period=0.3,
-                           F=tiny_scene.F_table1, respa=4, out=out, nframes=1, dumpfmt="%.17g"),
+                           F=tiny_scene.F_table1, respa=4, subcycle=subcycle, out=out,
+                           nframes=1, dumpfmt="%.17g"),
                 nprocs=nprocs)
         dumps.append(read_frames(out / "valve.dump")[-1][2])
     a, b = dumps
@@ -137,7 +145,8 @@ def test_respa_inner_group_follows_every_fluid_kick_to_round_off(plugin_built, t
         out.mkdir()
         res = run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.02, period=0.04,
                                  waveform="square", F=tiny_scene.F_table1, respa=4,
-                                 respa_inner=mode, out=out, nframes=1, dumpfmt="%.17g"))
+                                 subcycle="respa", respa_inner=mode, out=out, nframes=1,
+                                 dumpfmt="%.17g"))
         dumps[mode] = read_frames(out / "valve.dump")[-1][2]
         rec = dict(ln.split() for ln in open(out / "valve_run.txt"))
         assert rec["respa_inner"] == ("sticky" if mode == "auto" else "all"), res.stdout[-1000:]
@@ -154,7 +163,7 @@ def test_respa_inner_group_that_misses_an_inner_force_stops(plugin_built, tiny_s
     attract at once); an inner group without them would let them miss those kicks: the
     fix's check stops the run and names the atom, the group and the level."""
     res = run_lmp(DECK, dict(geom=tiny_scene_close.folder, preset="tiny", time=0.005,
-                             eps=1e-5 * tiny_scene_close.eps_scale, respa=4,
+                             eps=1e-5 * tiny_scene_close.eps_scale, respa=4, subcycle="respa",
                              respa_inner="no_inner", out=tmp_path, nframes=1), check=False)
     out = res.stdout + res.stderr
     assert res.returncode != 0

@@ -32,14 +32,17 @@ def test_excluding_fixed_pairs_changes_nothing(plugin_built, tiny_scene, tmp_pat
         assert np.array_equal(a[key][moving], b[key][moving]), key
 
 
-@pytest.mark.parametrize("respa", [1, 4])
+@pytest.mark.parametrize("respa,subcycle", [(1, "lsm"), (4, "lsm"), (4, "respa")])
 def test_enforce2d_on_the_bodies_only_changes_nothing(plugin_built, tiny_scene, tmp_path,
-                                                      respa):
+                                                      respa, subcycle):
     """fix dmp/sph moves the fluid in x and y only and no force has a z part, so keeping just
-    fix nve's bodies in the plane (the deck's default) gives the run of enforce2d on every
-    atom, bit for bit, under Verlet and under respa; every atom stays at z = 0 and v_z = 0."""
-    a = _run(tiny_scene, tmp_path / "bodies", respa=respa, enforce2d="bodies", eps="6.4e-5")
-    b = _run(tiny_scene, tmp_path / "all", respa=respa, enforce2d="all", eps="6.4e-5")
+    the bodies in the plane (the deck's default) gives the run of enforce2d on every atom,
+    bit for bit, under Verlet, with fix dmp/lsm's sub-steps and under respa; every atom
+    stays at z = 0 and v_z = 0."""
+    a = _run(tiny_scene, tmp_path / "bodies", respa=respa, subcycle=subcycle,
+             enforce2d="bodies", eps="6.4e-5")
+    b = _run(tiny_scene, tmp_path / "all", respa=respa, subcycle=subcycle, enforce2d="all",
+             eps="6.4e-5")
     for key in ("x", "y", "vx", "vy"):
         assert np.array_equal(a[key], b[key]), key
     assert not np.array_equal(a["vx"], 0 * a["vx"])      # the flow did move
