@@ -220,7 +220,42 @@ def parse_args(argv):
                     help="interleaved repeats of the profile's variants, the fastest kept [1]")
     ap.add_argument("--profile-only", action="store_true",
                     help="part 1 alone (the profile's variants, no perf, no scaling)")
+    ap.add_argument("--strong-only", action="store_true",
+                    help="part 2 alone: the shipped deck on 1 and 2 ranks (as cut and "
+                         "'balance static'), --repeats times interleaved, the fastest kept")
     return ap.parse_args(argv)
+
+
+STRONG_ONLY = (("np1", 1, {}), ("np2-none", 2, {}), ("np2-static", 2, {"balance": "static"}))
+
+
+def strong_only(args, geom, steps, preset):
+    """The shipped deck on 1 and 2 ranks in one run: ms per step, efficiency per core."""
+    best, rows = {}, []
+    for rep in range(args.repeats):
+        for name, n, extra in STRONG_ONLY:
+            tag = f"strong-{name}" + (f"-r{rep + 1}" if args.repeats > 1 else "")
+            r = run_valve(args, tag, geom, n, steps, extra)
+            r["variant"] = name
+            rows.append(r)
+            if name not in best or r["loop"] < best[name]["loop"]:
+                best[name] = r
+    one = best["np1"]
+    for r in best.values():
+        r["speedup"] = one["loop"] / r["loop"]
+        r["eff"] = r["speedup"] / min(r["nprocs"], CORES)
+    write_csv(os.path.join(args.out, "runs.csv"), rows)
+    text = "\n".join([f"## Strong scaling, {preset} preset, the shipped deck", "",
+                      table(list(best.values()),
+                            ["variant", "nprocs", lambda r: fmt(r["ms_per_step"], ".2f"),
+                             lambda r: fmt(r["speedup"], ".2f"), lambda r: fmt(r["eff"], ".2f"),
+                             "pct_comm", "pct_modify"],
+                            ["variant", "ranks", "ms/step", "speed-up",
+                             "efficiency (per core in use)", "Comm %", "Modify %"])])
+    with open(os.path.join(args.out, "scaling.md"), "w") as fh:
+        fh.write(text + "\n")
+    log(text)
+    log(" ".join(f"ms_{k}={v['ms_per_step']:.4g} eff_{k}={v['eff']:.3g}" for k, v in best.items()))
 
 
 def main(argv=None):
@@ -230,6 +265,9 @@ def main(argv=None):
     preset = "tiny" if args.quick else "paper"
     steps = 200 if args.quick else args.steps
     geom = scenes.ensure(preset, 1).folder
+    if args.strong_only:
+        strong_only(args, geom, steps, preset)
+        return
     rows = []
 
     # --- part 1: profile; the variants interleaved, the fastest of --repeats kept (the least

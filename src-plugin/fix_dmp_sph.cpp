@@ -591,19 +591,25 @@ void FixDMPSPH::setup_pre_force(int /*vflag*/)
 
 /* ---------------------------------------------------------------------- */
 
+// under Verlet the density update rides in the kick's pass over the atoms (one pass instead
+// of two, the same operations on each atom: the same run bit for bit); a stationary fix
+// advances the density alone
 void FixDMPSPH::initial_integrate(int /*vflag*/)
 {
-  density_begin(dtv);
-  if (!stationary) kick<VEST_SET>(dtf, dtv);
+  if (stationary)
+    density_begin(dtv);
+  else
+    kick<VEST_SET, 0, KICK_ALL, DENS_BEGIN>(dtf, dtv, 0.0, dtv);
 }
 
 void FixDMPSPH::final_integrate()
 {
-  density_end(dtv);
-  if (body_force)
-    kick<VEST_NONE, 1>(dtf, 0.0);
-  else if (!stationary)
-    kick<VEST_NONE>(dtf, 0.0);
+  if (stationary)
+    density_end(dtv);
+  else if (body_force)
+    kick<VEST_NONE, 1, KICK_ALL, DENS_END>(dtf, 0.0, 0.0, dtv);
+  else
+    kick<VEST_NONE, 0, KICK_ALL, DENS_END>(dtf, 0.0, 0.0, dtv);
 }
 
 /* ----------------------------------------------------------------------
@@ -756,12 +762,21 @@ void FixDMPSPH::density_end(double dt)
    to v + 2 dthalf f/m (the velocity at the end of the step), given the
    same kick, or left alone. With 'inner GROUP' under respa: KICK_INNER_ONLY
    kicks the group's atoms only; KICK_OUTER_DRIFT kicks all and lets those
-   outside the group drift dtdrift_out instead of dtdrift
+   outside the group drift dtdrift_out instead of dtdrift. DENS_BEGIN /
+   DENS_END: density_begin's / density_end's update of each atom (step
+   dtdens) in the same pass
 ------------------------------------------------------------------------- */
 
-template <int VEST, int BODY, int INNER>
-void FixDMPSPH::kick(double dthalf, double dtdrift, double dtdrift_out)
+template <int VEST, int BODY, int INNER, int DENS>
+void FixDMPSPH::kick(double dthalf, double dtdrift, double dtdrift_out, double dtdens)
 {
+  static_assert(DENS == DENS_NONE || INNER == KICK_ALL, "the density goes with whole steps");
+  double *rho = DMP::state_rho(atom, state);
+  const double *drho = DMP::state_drho(atom, state);
+  const bool predict = (density == DENSITY_PREDICT);
+  // density_begin's and density_end's factors
+  const double dtrho = predict ? dtdens : 0.5 * dtdens;
+  const double half = 0.5 * dtdens;
   double **x = atom->x;
   double **v = atom->v;
   double **f = atom->f;
@@ -779,6 +794,11 @@ void FixDMPSPH::kick(double dthalf, double dtdrift, double dtdrift_out)
     const bool in_inner = (mask[i] & inner_groupbit) != 0;
     if (INNER == KICK_INNER_ONLY && !in_inner) continue;
     const double drift = (INNER == KICK_OUTER_DRIFT && !in_inner) ? dtdrift_out : dtdrift;
+    if (DENS == DENS_BEGIN) {
+      drho_old[i] = drho[i];
+      rho[i] += dtrho * drho[i];
+    } else if (DENS == DENS_END)
+      rho[i] += predict ? half * (drho[i] - drho_old[i]) : half * drho[i];
     const double dtfm = dthalf / (rmass ? rmass[i] : mass[type[i]]);
     if (BODY) body_force_on(i, f, v, dim);    // 'force FX FY FZ', just before the kick reads f
     for (int d = 0; d < dim; d++) {

@@ -79,10 +79,11 @@ class FixDMPSPH : public Fix {
 
   enum { VEST_SET, VEST_ADD, VEST_NONE };                  // what a velocity kick does to vest
   enum { KICK_ALL, KICK_INNER_ONLY, KICK_OUTER_DRIFT };    // which atoms, under 'inner'
+  enum { DENS_NONE, DENS_BEGIN, DENS_END };    // the density update a Verlet kick folds in
   void density_begin(double dt);
   void density_end(double dt);
-  template <int VEST, int BODY = 0, int INNER = KICK_ALL>
-  void kick(double dthalf, double dtdrift, double dtdrift_out = 0.0);
+  template <int VEST, int BODY = 0, int INNER = KICK_ALL, int DENS = DENS_NONE>
+  void kick(double dthalf, double dtdrift, double dtdrift_out = 0.0, double dtdens = 0.0);
   void add_body_force();
   void check_inner_forces(int ilevel);
   void body_force_on(int i, double **f, double **v, int dim) const;

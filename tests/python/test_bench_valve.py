@@ -102,6 +102,23 @@ def test_scaling_smoke_run(plugin_built, tmp_path):
     assert os.path.getsize(tmp_path / "scaling.png") > 1000
 
 
+def test_scaling_strong_only_smoke_run(plugin_built, tmp_path):
+    """bench/valve_scaling.py --quick --strong-only: the shipped deck on 1 and 2 ranks, its
+    table and runs.csv; efficiency is the 1-rank time over cores x the n-rank time."""
+    vsc.main(["--out", str(tmp_path), "--quick", "--strong-only"])
+    rows = list(np.genfromtxt(tmp_path / "runs.csv", delimiter=",", names=True, dtype=None,
+                              encoding=None))
+    assert [r["name"] for r in rows] == ["strong-np1", "strong-np2-none", "strong-np2-static"]
+    assert [r["nprocs"] for r in rows] == [1, 2, 2]
+    md = open(tmp_path / "scaling.md").read()
+    assert "## Strong scaling, tiny preset, the shipped deck" in md
+    lines = {ln.split("|")[1].strip(): ln for ln in md.splitlines() if ln.startswith("| np")}
+    for r in rows:
+        eff = rows[0]["loop"] / (min(r["nprocs"], vsc.CORES) * r["loop"])
+        cells = [c.strip() for c in lines[r["name"][len("strong-"):]].split("|")[1:-1]]
+        assert cells[1] == str(r["nprocs"]) and cells[4] == vsc.fmt(eff, ".2f"), cells
+
+
 def test_convergence_observables_on_a_made_up_series():
     """bench/valve_convergence.py: the valve's figures over a window, and the differences
     from the finest preset, on a series whose answers are known."""
