@@ -138,6 +138,7 @@ def throughput(args, variants, outdir, failed):
                 if dvars.get("style") == "dmp":
                     vars_["simd"] = args.simd
                     vars_["prune"] = args.prune
+                    vars_["fused"] = args.fused
                 lf = os.path.join(logdir, f"tp_{size['label']}_{name}_np{np}_r{rep}.log")
                 if (size["label"], name, np) in failed:
                     continue    # failed before: deterministic (a crash), don't retry
@@ -401,6 +402,10 @@ def main(argv=None):
                     help="pair_style dmp/sph prune keyword of the throughput runs: a margin (fraction "
                          "of h), 'no' (LAMMPS's list as it is) or 'default' (none passed: the "
                          "style's default, 0.04; for plugins older than the keyword)")
+    ap.add_argument("--fused", choices=["yes", "no"], default="no",
+                    help="dmp runs: yes gives the channel's body force to fix dmp/sph's 'force' "
+                         "keyword (also in the plane) instead of fix addforce and fix enforce2d, "
+                         "the same trajectory bit for bit (default no: the peer's commands)")
     ap.add_argument("--max-vyrel", type=float, default=0.05,
                     help="warn when a throughput run ends with max |vy| / umax above this (default 0.05)")
     ap.add_argument("--error-res", nargs="+", type=int, default=None,
@@ -460,7 +465,7 @@ def main(argv=None):
     sizes_txt = " ".join(f"{s['res']}x{s['nx']}" for s in args.sizes)
     log(f"  sizes {sizes_txt}, steps {args.steps}, "
         f"ranks {args.np}, repeats {args.repeats} (representative: {args.stat}), umax {args.umax} m/s, "
-        f"dmp/sph simd {args.simd}, prune {args.prune}")
+        f"dmp/sph simd {args.simd}, prune {args.prune}, fused body force {args.fused}")
 
     t_start = time.time()
     summ, rows, failed = {}, [], {}
