@@ -207,7 +207,10 @@ def _fake_slurm(bindir, left):
 
 def test_slurm_template_resubmits_then_completes(straight, tiny_geometry, tmp_path):
     """The job script under a fake Slurm: a job with 1 s left runs one piece and submits
-    itself again after this job; run again without Slurm it completes, with its figures."""
+    itself again after this job; run again without Slurm it completes, with its figures.
+    A margin of 0.9 s lets the first piece start (it needs 0.9 of the 1 s left) and stops
+    the second whatever the machine's speed (it would need the first's time plus 0.9 s
+    after that time has gone by; with no margin a piece under 0.5 s let a second one run)."""
     out = tmp_path / "slurm"
     bindir = tmp_path / "bin"
     _fake_slurm(bindir, "00:01")
@@ -216,7 +219,7 @@ def test_slurm_template_resubmits_then_completes(straight, tiny_geometry, tmp_pa
                DMPVALVE_ROOT=ROOT, DMPVALVE_OUT=str(out), DMPVALVE_TIME=str(TIME),
                DMPVALVE_PIECE=str(PIECE), DMPVALVE_LMP=LMP, DMPVALVE_PLUGIN=PLUGIN,
                DMPVALVE_PYTHON=sys.executable, DMPVALVE_MPIRUN="mpirun --oversubscribe",
-               DMPVALVE_MARGIN="0",
+               DMPVALVE_MARGIN="0.9",
                DMPVALVE_VARS=" ".join(VARS + [f"geom={tiny_geometry}"]))
     script = os.path.join(ROOT, "examples", "cluster", "valve_job.slurm")
     res = subprocess.run(["bash", script], env=env, capture_output=True, text=True,
