@@ -12,7 +12,8 @@ F scaled by dx), eps = 1e-16 by default (the flow alone: the sticky attraction m
 fluid at rest, which is the agglomeration's business, not the valve's). `--limit P=T` stops
 preset P at T seconds (the paper preset does not fit a half-cycle into two hours here); every
 preset is then also compared over [0, T]. `--use P=FOLDER` takes preset P's run from FOLDER
-(e.g. a full cycle run for another purpose). A run folder that already holds its run's last line
+(e.g. a full cycle run for another purpose, or an analysis.valve_job run in pieces), and
+stops with an error if that run does not reach the window: it never runs into it. A run folder that already holds its run's last line
 is read, not run again, so the study resumes after a stop (and so is a folder whose series
 reaches the window's end: a longer run stopped past it).
 
@@ -62,16 +63,25 @@ def observables(series, upto=None):
             "backflow": f["backflow_fraction"]}
 
 
+def series_end(out):
+    """The last time of the run's series in `out` (None: no series)."""
+    try:
+        t = read_series(out)["time"]
+    except (OSError, ValueError):
+        return None
+    return float(t[-1]) if len(t) > 1 else None
+
+
 def finished(out, T):
-    """True when the run in `out` printed its last line (the deck's VALVE summary), or its
-    series reaches T (a longer run stopped once past the window: its rows up to T are the
-    same as a run that ends at T would write, the frames and the restart aside)."""
+    """True when the run in `out` printed its last line (the deck's VALVE summary, in its
+    log.lammps), or its series reaches T: a longer run stopped once past the window (its
+    rows up to T are the same as a run that ends at T would write, the frames and the
+    restart aside), or a run in pieces (analysis.valve_job keeps its logs in job/)."""
     path = os.path.join(out, "log.lammps")
-    if not os.path.isfile(path):
-        return False
-    with open(path, errors="replace") as fh:
-        if any(line.startswith("VALVE preset=") for line in fh):
-            return True
+    if os.path.isfile(path):
+        with open(path, errors="replace") as fh:
+            if any(line.startswith("VALVE preset=") for line in fh):
+                return True
     try:
         t = read_series(out)["time"]
     except (OSError, ValueError):
@@ -115,6 +125,18 @@ def run_preset(args, preset):
         return variables, (f"dx = {sc.dx:g} m, {sc.value('natoms'):.0f} particles, "
                            f"t = 0..{T:g} s, F = {F:.4g} N/m on {args.np} rank(s)")
 
+    if preset in args.use:
+        # a folder given with --use holds someone's run: read it, never run into it
+        folder = args.use[preset]
+        if not finished(folder, T):
+            end = series_end(folder)
+            raise SystemExit(
+                f"valve_convergence: --use {preset}={folder}: the run there "
+                + (f"ends at t = {end:g} s" if end is not None else "has no valve_thermo.txt")
+                + f", before the window's {T:g} s; finish it (a valve_job run: the same "
+                f"command again), or give --time or --limit {preset}=SECONDS within it")
+        log(f"{preset}: reusing {folder} (--use)")
+        return folder
     return run_valve(run_folder(args, preset), T, prepare, args.np, log, preset)
 
 

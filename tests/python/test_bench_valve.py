@@ -119,6 +119,27 @@ def test_scaling_strong_only_smoke_run(plugin_built, tmp_path):
         assert cells[1] == str(r["nprocs"]) and cells[4] == vsc.fmt(eff, ".2f"), cells
 
 
+def test_convergence_reads_a_use_folder_and_never_runs_into_it(tmp_path):
+    """--use P=FOLDER: a run in pieces (analysis.valve_job: no log.lammps beside the series)
+    that reaches the window is read; one that stops short is an error naming the folder and
+    where its series ends, and the folder is left as it was (no run started into it)."""
+    from bench import valve_convergence as vcv
+    rows = "\n".join(f"{t:g} 0 0.01 0.001 0.001 0 0 0" for t in np.arange(0.0, 1.51, 0.015))
+    done, short = tmp_path / "done", tmp_path / "short"
+    for d, text in ((done, rows), (short, "\n".join(rows.splitlines()[:40]))):
+        d.mkdir()
+        (d / "valve_thermo.txt").write_text("# time Q vmax gap1 gap2 n_outside F1 F2\n" + text)
+    args = vcv.parse_args(["--presets", "medium", "--use", f"medium={done}", "--time", "1.5",
+                           "--out", str(tmp_path / "out")])
+    assert vcv.run_preset(args, "medium") == str(done)
+    args.use["medium"] = str(short)
+    before = sorted(os.listdir(short))
+    with pytest.raises(SystemExit, match=r"--use medium=.*short: the run there ends at "
+                                         r"t = 0\.585 s, before the window's 1\.5 s"):
+        vcv.run_preset(args, "medium")
+    assert sorted(os.listdir(short)) == before
+
+
 def test_convergence_observables_on_a_made_up_series():
     """bench/valve_convergence.py: the valve's figures over a window, and the differences
     from the finest preset, on a series whose answers are known."""
