@@ -723,6 +723,22 @@ void FixDMPSPH::check_inner_forces(int ilevel)
    rho(t+dt) (or takes LAMMPS's half step); end corrects with drho(t+dt)
 ------------------------------------------------------------------------- */
 
+double FixDMPSPH::density_begin_step(double dt) const
+{
+  return (density == DENSITY_PREDICT) ? dt : 0.5 * dt;
+}
+
+inline void FixDMPSPH::density_begin_atom(int i, double *rho, const double *drho, double dtrho)
+{
+  drho_old[i] = drho[i];
+  rho[i] += dtrho * drho[i];
+}
+
+inline void FixDMPSPH::density_end_atom(int i, double *rho, const double *drho, double half) const
+{
+  rho[i] += (density == DENSITY_PREDICT) ? half * (drho[i] - drho_old[i]) : half * drho[i];
+}
+
 void FixDMPSPH::density_begin(double dt)
 {
   double *rho = DMP::state_rho(atom, state);
@@ -731,12 +747,9 @@ void FixDMPSPH::density_begin(double dt)
   int nlocal = atom->nlocal;
   if (igroup == atom->firstgroup) nlocal = atom->nfirst;
 
-  const double dtrho = (density == DENSITY_PREDICT) ? dt : 0.5 * dt;
+  const double dtrho = density_begin_step(dt);
   for (int i = 0; i < nlocal; i++)
-    if (mask[i] & groupbit) {
-      drho_old[i] = drho[i];
-      rho[i] += dtrho * drho[i];
-    }
+    if (mask[i] & groupbit) density_begin_atom(i, rho, drho, dtrho);
 }
 
 void FixDMPSPH::density_end(double dt)
@@ -748,13 +761,8 @@ void FixDMPSPH::density_end(double dt)
   if (igroup == atom->firstgroup) nlocal = atom->nfirst;
 
   const double half = 0.5 * dt;
-  if (density == DENSITY_PREDICT) {
-    for (int i = 0; i < nlocal; i++)
-      if (mask[i] & groupbit) rho[i] += half * (drho[i] - drho_old[i]);
-  } else {
-    for (int i = 0; i < nlocal; i++)
-      if (mask[i] & groupbit) rho[i] += half * drho[i];
-  }
+  for (int i = 0; i < nlocal; i++)
+    if (mask[i] & groupbit) density_end_atom(i, rho, drho, half);
 }
 
 /* ----------------------------------------------------------------------
@@ -773,9 +781,8 @@ void FixDMPSPH::kick(double dthalf, double dtdrift, double dtdrift_out, double d
   static_assert(DENS == DENS_NONE || INNER == KICK_ALL, "the density goes with whole steps");
   double *rho = DMP::state_rho(atom, state);
   const double *drho = DMP::state_drho(atom, state);
-  const bool predict = (density == DENSITY_PREDICT);
   // density_begin's and density_end's factors
-  const double dtrho = predict ? dtdens : 0.5 * dtdens;
+  const double dtrho = density_begin_step(dtdens);
   const double half = 0.5 * dtdens;
   double **x = atom->x;
   double **v = atom->v;
@@ -794,11 +801,10 @@ void FixDMPSPH::kick(double dthalf, double dtdrift, double dtdrift_out, double d
     const bool in_inner = (mask[i] & inner_groupbit) != 0;
     if (INNER == KICK_INNER_ONLY && !in_inner) continue;
     const double drift = (INNER == KICK_OUTER_DRIFT && !in_inner) ? dtdrift_out : dtdrift;
-    if (DENS == DENS_BEGIN) {
-      drho_old[i] = drho[i];
-      rho[i] += dtrho * drho[i];
-    } else if (DENS == DENS_END)
-      rho[i] += predict ? half * (drho[i] - drho_old[i]) : half * drho[i];
+    if (DENS == DENS_BEGIN)
+      density_begin_atom(i, rho, drho, dtrho);
+    else if (DENS == DENS_END)
+      density_end_atom(i, rho, drho, half);
     const double dtfm = dthalf / (rmass ? rmass[i] : mass[type[i]]);
     if (BODY) body_force_on(i, f, v, dim);    // 'force FX FY FZ', just before the kick reads f
     for (int d = 0; d < dim; d++) {

@@ -82,6 +82,11 @@ class FixDMPSPH : public Fix {
   enum { DENS_NONE, DENS_BEGIN, DENS_END };    // the density update a Verlet kick folds in
   void density_begin(double dt);
   void density_end(double dt);
+  // one atom's share of density_begin / density_end (which the Verlet kicks fold in):
+  // dtrho is density_begin_step(dt), half is dt/2
+  double density_begin_step(double dt) const;
+  void density_begin_atom(int i, double *rho, const double *drho, double dtrho);
+  void density_end_atom(int i, double *rho, const double *drho, double half) const;
   template <int VEST, int BODY = 0, int INNER = KICK_ALL, int DENS = DENS_NONE>
   void kick(double dthalf, double dtdrift, double dtdrift_out = 0.0, double dtdens = 0.0);
   void add_body_force();

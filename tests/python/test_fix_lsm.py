@@ -10,6 +10,7 @@ import pytest
 
 from analysis.dumps import read_frames
 from analysis.paths import VALIDATION_DECKS
+from analysis.validate import lattice_keys
 from conftest import run_lmp, summary
 
 FSI_BOX = os.path.join(VALIDATION_DECKS, "fsi_box.in")
@@ -58,9 +59,8 @@ def _final_by_start(dump):
     """Positions at the last frame, atoms ordered by their lattice site in the first frame
     (atom IDs differ between decompositions); with the box length for the periodic wrap."""
     frames = read_frames(str(dump))
-    first, last = frames[0].atoms, frames[-1].atoms
-    site = {int(i): (round(x / DX * 2), round(y / DX * 2))
-            for i, x, y in zip(first["id"], first["x"], first["y"])}
+    last = frames[-1].atoms
+    site = lattice_keys(str(dump), DX)    # from the first frame, written before any step
     order = sorted(range(len(last["id"])), key=lambda k: site[int(last["id"][k])])
     box = frames[-1].bounds[:2, 1] - frames[-1].bounds[:2, 0]
     return np.column_stack([last["x"][order], last["y"][order]]), box
