@@ -229,17 +229,26 @@ def parse_args(argv):
 STRONG_ONLY = (("np1", 1, {}), ("np2-none", 2, {}), ("np2-static", 2, {"balance": "static"}))
 
 
-def strong_only(args, geom, steps, preset):
-    """The shipped deck on 1 and 2 ranks in one run: ms per step, efficiency per core."""
-    best, rows = {}, []
+def interleaved_fastest(args, prefix, geom, steps, variants, rows):
+    """Every variant (name, ranks, extra -var values) run --repeats times, interleaved so that
+    a slow phase of the machine hits them all; each run appended to rows; returns the fastest
+    run of each variant by name (the least disturbed by other load)."""
+    best = {}
     for rep in range(args.repeats):
-        for name, n, extra in STRONG_ONLY:
-            tag = f"strong-{name}" + (f"-r{rep + 1}" if args.repeats > 1 else "")
+        for name, n, extra in variants:
+            tag = f"{prefix}-{name}" + (f"-r{rep + 1}" if args.repeats > 1 else "")
             r = run_valve(args, tag, geom, n, steps, extra)
             r["variant"] = name
             rows.append(r)
             if name not in best or r["loop"] < best[name]["loop"]:
                 best[name] = r
+    return best
+
+
+def strong_only(args, geom, steps, preset):
+    """The shipped deck on 1 and 2 ranks in one run: ms per step, efficiency per core."""
+    rows = []
+    best = interleaved_fastest(args, "strong", geom, steps, STRONG_ONLY, rows)
     one = best["np1"]
     for r in best.values():
         r["speedup"] = one["loop"] / r["loop"]
@@ -272,15 +281,8 @@ def main(argv=None):
 
     # --- part 1: profile; the variants interleaved, the fastest of --repeats kept (the least
     # disturbed by other load on the machine)
-    prof = {}
-    for rep in range(args.repeats):
-        for name, extra in PROFILE_VARIANTS:
-            tag = f"profile-{name}" + (f"-r{rep + 1}" if args.repeats > 1 else "")
-            r = run_valve(args, tag, geom, 1, steps, extra)
-            r["variant"] = name
-            rows.append(r)
-            if name not in prof or r["loop"] < prof[name]["loop"]:
-                prof[name] = r
+    prof = interleaved_fastest(args, "profile", geom, steps,
+                               [(name, 1, extra) for name, extra in PROFILE_VARIANTS], rows)
     if args.profile_only:
         write_csv(os.path.join(args.out, "runs.csv"), rows)
         text = profile_table(prof, preset)
