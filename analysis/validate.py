@@ -80,6 +80,16 @@ def lattice_keys(lattice_dump, dx):
     return dict(zip(d["id"].astype(np.int64), map(tuple, ij)))
 
 
+def last_frame_by_site(dump, dx, fields=("x", "y")):
+    """The last frame's columns of a dump whose first frame is the deck's lattice, in the
+    order of the lattice cells the atoms started on (lattice_keys): runs whose atom IDs
+    differ (create_atoms numbers atoms by rank) compare row for row."""
+    last = read_frames(dump)[-1].atoms
+    site = lattice_keys(dump, dx)
+    order = sorted(range(len(last["id"])), key=lambda k: site[int(last["id"][k])])
+    return {f: last[f][order] for f in fields}
+
+
 def trajectory_difference(run_a, run_b, dx, fields=("x", "y", "vx", "vy", "d_rho")):
     """Largest relative difference per field between two runs of one deck.
 

@@ -10,7 +10,7 @@ import pytest
 
 from analysis.dumps import read_frames
 from analysis.paths import VALIDATION_DECKS
-from analysis.validate import lattice_keys
+from analysis.validate import last_frame_by_site
 from conftest import run_lmp, summary
 
 FSI_BOX = os.path.join(VALIDATION_DECKS, "fsi_box.in")
@@ -58,12 +58,9 @@ def test_substeps_conserve_the_momentum_of_fluid_plus_free_body(plugin_built, tm
 def _final_by_start(dump):
     """Positions at the last frame, atoms ordered by their lattice site in the first frame
     (atom IDs differ between decompositions); with the box length for the periodic wrap."""
-    frames = read_frames(str(dump))
-    last = frames[-1].atoms
-    site = lattice_keys(str(dump), DX)    # from the first frame, written before any step
-    order = sorted(range(len(last["id"])), key=lambda k: site[int(last["id"][k])])
-    box = frames[-1].bounds[:2, 1] - frames[-1].bounds[:2, 0]
-    return np.column_stack([last["x"][order], last["y"][order]]), box
+    last = last_frame_by_site(str(dump), DX)
+    bounds = read_frames(str(dump))[-1].bounds
+    return np.column_stack([last["x"], last["y"]]), bounds[:2, 1] - bounds[:2, 0]
 
 
 @pytest.mark.parametrize("newton", ["on", "off"])

@@ -14,6 +14,7 @@ from conftest import run_lmp, summary
 from analysis.paths import VALIDATION_DECKS as DECKS
 from analysis.paths import VALVE_DECK as DECK
 from analysis.dumps import read_frames
+from analysis.validate import last_frame_by_site
 
 
 def test_respa_conserves_the_momentum_of_fluid_plus_free_body(plugin_built, tmp_path):
@@ -119,14 +120,9 @@ def test_respa_same_on_1_and_2_ranks_newton_on_and_off(plugin_built, tmp_path, n
         s = summary(run_lmp(str(wrap), dict(g=0, respa=4, dt=4e-6, steps=200, every=200,
                                             out=out), nprocs=nprocs).stdout, "FSI_BOX")
         assert s["momentum_drift"] < 1e-13, s
-        frames = read_frames(out / "fsi_box_g0.dump")
         # create_atoms numbers atoms by rank, so the runs are matched by the lattice site
         # each atom starts on
-        first, last = frames[0][2], frames[-1][2]
-        site = np.lexsort((np.round(first["x"] / 1e-5), np.round(first["y"] / 1e-5)))
-        order = {i: k for k, i in enumerate(first["id"][site])}
-        rank_of = np.array([order[i] for i in last["id"]])
-        runs.append({key: last[key][np.argsort(rank_of)] for key in ("x", "y")})
+        runs.append(last_frame_by_site(str(out / "fsi_box_g0.dump"), 1e-4))
     a, b = runs
     for key in ("x", "y"):
         assert np.max(np.abs(a[key] - b[key])) < 1e-12 * np.max(np.abs(a[key])), key
