@@ -21,10 +21,17 @@ Observables, from the run's valve_thermo.txt: vmax (largest fluid speed), gap1_m
 which closes), gap2_max (valve 2, which opens), the volume pumped through the section in the
 middle of flexible section 1 (integral of Q dt), the backflow fraction (integral of the
 negative Q over that of |Q|). Writes OUT/convergence.csv, OUT/convergence.md (the table, the
-differences from the finest preset) and OUT/convergence.png.
+differences from the finest preset), OUT/convergence.png (the figures against dx),
+OUT/series.png (the presets' series of both gaps, the flow rate and the largest speed over
+the window, overlaid), and each preset's series over its
+window with its run record in OUT/series/PRESET/ (valve_thermo.txt, valve_run.txt): a few tens
+of kB, small enough to keep with the tables (bench/results/valve/convergence-series/), and a
+folder that `--use PRESET=OUT/series/PRESET` reads again, so that a table can be redone
+without its runs (whose dumps and restarts are gigabytes at the paper preset).
 """
 import argparse
 import os
+import shutil
 import time
 
 import matplotlib
@@ -140,10 +147,31 @@ def run_preset(args, preset):
     return run_valve(run_folder(args, preset), T, prepare, args.np, log, preset)
 
 
+def save_series(folder, dest, upto):
+    """Copies the run's series in `folder` up to t = `upto` (the rows a run ending there
+    would have written) and its run record (valve_run.txt, where there is one) into `dest`;
+    a no-op where `dest` is `folder` itself (a saved series passed back with --use)."""
+    if os.path.realpath(folder) == os.path.realpath(dest):
+        return
+    os.makedirs(dest, exist_ok=True)
+    with open(os.path.join(folder, "valve_thermo.txt")) as fh:
+        lines = fh.readlines()
+    keep = [ln for ln in lines if ln.startswith("#") or not ln.strip()
+            or float(ln.split()[0]) <= upto + 1e-12]
+    with open(os.path.join(dest, "valve_thermo.txt"), "w") as fh:
+        fh.writelines(keep)
+    record = os.path.join(folder, "valve_run.txt")
+    if os.path.isfile(record):
+        shutil.copyfile(record, os.path.join(dest, "valve_run.txt"))
+
+
 def study(args):
     rows, series = [], {}
     for preset in args.presets:
-        series[preset] = s = read_series(run_preset(args, preset))
+        folder = run_preset(args, preset)
+        save_series(folder, os.path.join(args.out, "series", preset),
+                    args.limit.get(preset, args.time))
+        series[preset] = s = read_series(folder)
         full = observables(s, upto=args.limit.get(preset, args.time))
         rows.append(dict(preset=preset, dx=PRESETS[preset], window=f"0-{full['t_end']:g} s",
                          **full))
@@ -154,7 +182,7 @@ def study(args):
         for preset in args.presets:
             rows.append(dict(preset=preset, dx=PRESETS[preset], window=f"0-{common:g} s",
                              **observables(series[preset], upto=common)))
-    return rows
+    return rows, series
 
 
 def relative_to_finest(rows):
@@ -169,7 +197,7 @@ def relative_to_finest(rows):
     return diffs
 
 
-def write(args, rows, diffs):
+def write(args, rows, diffs, series):
     os.makedirs(args.out, exist_ok=True)
     write_rows(os.path.join(args.out, "convergence.csv"), rows)
     lines = ["| preset | dx (m) | window | t_end (s) | " + " | ".join(LABELS[k] for k in OBSERVABLES)
@@ -198,7 +226,31 @@ def write(args, rows, diffs):
     axes[0].legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(os.path.join(args.out, "convergence.png"), dpi=110)
-    log(f"wrote {args.out}/convergence.csv, convergence.md, convergence.png")
+    plt.close(fig)
+    plot_series(series, args.limit, args.time, os.path.join(args.out, "series.png"))
+    log(f"wrote {args.out}/convergence.csv, convergence.md, convergence.png, series.png")
+
+
+SERIES_PANELS = (("gap1", 1e3, "valve 1 gap (mm)"), ("gap2", 1e3, "valve 2 gap (mm)"),
+                 ("Q", 1e6, "flow rate Q (mm^2/s)"), ("vmax", 1.0, "largest fluid speed (m/s)"))
+
+
+def plot_series(series, limit, T, path):
+    """The presets' series over their windows, one curve per preset in each panel: where in
+    the half-cycle the presets part, which the table's extremes do not show."""
+    fig, axes = plt.subplots(1, len(SERIES_PANELS), figsize=(3.4 * len(SERIES_PANELS), 3.0))
+    for preset, s in sorted(series.items(), key=lambda kv: -PRESETS[kv[0]]):
+        keep = s["time"] <= limit.get(preset, T) + 1e-12
+        for ax, (col, scale, _) in zip(axes, SERIES_PANELS):
+            ax.plot(s["time"][keep], s[col][keep] * scale, lw=1.0,
+                    label=f"{preset} (dx = {PRESETS[preset] * 1e3:g} mm)")
+    for ax, (_, _, label) in zip(axes, SERIES_PANELS):
+        ax.set_xlabel("t (s)")
+        ax.set_title(label, fontsize=9)
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def parse_limit(items, what="--limit", value="SECONDS", conv=float):
@@ -240,8 +292,8 @@ def parse_args(argv=None):
 
 def main(argv=None):
     args = parse_args(argv)
-    rows = study(args)
-    write(args, rows, relative_to_finest(rows))
+    rows, series = study(args)
+    write(args, rows, relative_to_finest(rows), series)
 
 
 if __name__ == "__main__":

@@ -182,10 +182,19 @@ def test_convergence_smoke_run(plugin_built, tmp_path):
     md = open(tmp_path / "convergence.md").read()
     assert "| small | 0-0.005 s | small | +0.0% |" in md
     assert os.path.getsize(tmp_path / "convergence.png") > 1000
+    assert os.path.getsize(tmp_path / "series.png") > 1000
     log = tmp_path / "tiny-t0.01" / "log.lammps"
     before = os.path.getmtime(log)
     vcv.main(args)
     assert os.path.getmtime(log) == before
+    # the saved series, cut to each preset's window, give the same table without the runs
+    saved = tmp_path / "series"
+    assert (saved / "tiny" / "valve_run.txt").read_text().startswith("preset tiny")
+    assert np.loadtxt(saved / "small" / "valve_thermo.txt", ndmin=2)[-1, 0] <= 0.005 + 1e-12
+    again = tmp_path / "again"
+    vcv.main(["--presets", "tiny", "small", "--time", "0.01", "--limit", "small=0.005",
+              "--use", f"tiny={saved / 'tiny'}", f"small={saved / 'small'}", "--out", str(again)])
+    assert (again / "convergence.md").read_text() == md
 
 
 def test_force_figures_on_a_made_up_cycle():
