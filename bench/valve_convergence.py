@@ -18,7 +18,9 @@ is read, not run again, so the study resumes after a stop (and so is a folder wh
 reaches the window's end: a longer run stopped past it).
 
 Observables, from the run's valve_thermo.txt: vmax (largest fluid speed), gap1_min (valve 1,
-which closes), gap2_max (valve 2, which opens), the volume pumped through the section in the
+which closes), gap2_max (valve 2, which opens), both between the tips' centres and, as
+gap1_surf and gap2_surf, between their surfaces (less dx: the rest gap the rules keep at every
+preset, 0 at contact), the volume pumped through the section in the
 middle of flexible section 1 (integral of Q dt), the backflow fraction (integral of the
 negative Q over that of |Q|). Writes OUT/convergence.csv, OUT/convergence.md (the table, the
 differences from the finest preset), OUT/convergence.png (the figures against dx),
@@ -48,9 +50,11 @@ from geometry import scene as scenes  # noqa: E402
 from geometry.params import PRESETS  # noqa: E402
 
 DECK = os.path.join(ROOT, "inputs", "valve.in")
-OBSERVABLES = ("vmax", "gap1_min", "gap2_max", "volume", "backflow")
+OBSERVABLES = ("vmax", "gap1_min", "gap2_max", "gap1_surf", "gap2_surf", "volume", "backflow")
 LABELS = {"vmax": "vmax (m/s)", "gap1_min": "gap of valve 1, min (mm)",
-          "gap2_max": "gap of valve 2, max (mm)", "volume": "volume pumped (mm^2)",
+          "gap2_max": "gap of valve 2, max (mm)",
+          "gap1_surf": "valve 1 between surfaces, min (mm)",
+          "gap2_surf": "valve 2 between surfaces, max (mm)", "volume": "volume pumped (mm^2)",
           "backflow": "backflow fraction"}
 
 
@@ -58,14 +62,20 @@ def log(msg):
     print(f"[bench.valve_convergence {time.strftime('%H:%M:%S')}] {msg}", flush=True)
 
 
-def observables(series, upto=None):
+def observables(series, upto=None, dx=None):
     """The valve's figures over [0, upto] of a run's series (dict of arrays): the run's own
-    cycle figures (analysis.valve_plots.flow_figures) of the window, in mm and mm^2."""
+    cycle figures (analysis.valve_plots.flow_figures) of the window, in mm and mm^2. The gaps
+    are between the tips' centres; with the preset's `dx` also between their surfaces (the
+    centres' distance less dx: a solid particle stands for a square of side dx), which is
+    what the similarity rules keep (geometry/rules.py, "Surfaces": the same rest gap at every
+    preset, contact at 0), so that presets compare there and not by their dx."""
     keep = series["time"] <= (upto if upto is not None else series["time"][-1]) + 1e-12
     window = {k: v[keep] for k, v in series.items()}
     f = flow_figures(window, period=1.0)     # (the period only counts cycles, unused here)
     return {"t_end": f["t_end"], "vmax": f["vmax"], "gap1_min": f["gap1_min"] * 1e3,
             "gap2_max": f["gap2_max"] * 1e3,
+            "gap1_surf": (f["gap1_min"] - dx) * 1e3 if dx else float("nan"),
+            "gap2_surf": (f["gap2_max"] - dx) * 1e3 if dx else float("nan"),
             "volume": float(np.sum(window["Q"] * np.gradient(window["time"]))) * 1e6,
             "backflow": f["backflow_fraction"]}
 
@@ -172,7 +182,7 @@ def study(args):
         save_series(folder, os.path.join(args.out, "series", preset),
                     args.limit.get(preset, args.time))
         series[preset] = s = read_series(folder)
-        full = observables(s, upto=args.limit.get(preset, args.time))
+        full = observables(s, upto=args.limit.get(preset, args.time), dx=PRESETS[preset])
         rows.append(dict(preset=preset, dx=PRESETS[preset], window=f"0-{full['t_end']:g} s",
                          **full))
     # the common window: the shortest run, so a truncated paper run is compared fairly
@@ -181,7 +191,7 @@ def study(args):
         rows = [r for r in rows if abs(r["t_end"] - common) > 1e-6]
         for preset in args.presets:
             rows.append(dict(preset=preset, dx=PRESETS[preset], window=f"0-{common:g} s",
-                             **observables(series[preset], upto=common)))
+                             **observables(series[preset], upto=common, dx=PRESETS[preset])))
     return rows, series
 
 
