@@ -27,7 +27,7 @@ differences from the finest preset), OUT/convergence.png (the figures against dx
 OUT/series.png (the presets' series of both gaps, the flow rate and the largest speed over
 the window, overlaid), and each preset's series over its
 window with its run record in OUT/series/PRESET/ (valve_thermo.txt, valve_run.txt): a few tens
-of kB, small enough to keep with the tables (bench/results/valve/convergence-series/), and a
+of kB, small enough to keep with the tables (bench/results/valve/convergence-paper/series/), and a
 folder that `--use PRESET=OUT/series/PRESET` reads again, so that a table can be redone
 without its runs (whose dumps and restarts are gigabytes at the paper preset).
 """
@@ -62,6 +62,17 @@ def log(msg):
     print(f"[bench.valve_convergence {time.strftime('%H:%M:%S')}] {msg}", flush=True)
 
 
+def in_window(t, upto):
+    """Which times (float or array) belong to the window [0, upto]: a row written at upto
+    itself, up to round-off in its printed time, is in it."""
+    return t <= upto + 1e-12
+
+
+def window_end(args, preset):
+    """The end of the preset's window: its --limit, else --time."""
+    return args.limit.get(preset, args.time)
+
+
 def observables(series, upto=None, dx=None):
     """The valve's figures over [0, upto] of a run's series (dict of arrays): the run's own
     cycle figures (analysis.valve_plots.flow_figures) of the window, in mm and mm^2. The gaps
@@ -69,7 +80,7 @@ def observables(series, upto=None, dx=None):
     centres' distance less dx: a solid particle stands for a square of side dx), which is
     what the similarity rules keep (geometry/rules.py, "Surfaces": the same rest gap at every
     preset, contact at 0), so that presets compare there and not by their dx."""
-    keep = series["time"] <= (upto if upto is not None else series["time"][-1]) + 1e-12
+    keep = in_window(series["time"], upto if upto is not None else series["time"][-1])
     window = {k: v[keep] for k, v in series.items()}
     f = flow_figures(window, period=1.0)     # (the period only counts cycles, unused here)
     return {"t_end": f["t_end"], "vmax": f["vmax"], "gap1_min": f["gap1_min"] * 1e3,
@@ -108,7 +119,7 @@ def finished(out, T):
 
 def run_folder(args, preset):
     """Where the preset's run is: --use's folder, else OUT/PRESET-tT."""
-    T = args.limit.get(preset, args.time)
+    T = window_end(args, preset)
     return args.use.get(preset) or os.path.join(args.out, f"{preset}-t{T:g}")
 
 
@@ -132,7 +143,7 @@ def run_valve(out, T, prepare, nprocs, say, name):
 
 def run_preset(args, preset):
     """Runs (or reuses) the preset's window; returns its folder."""
-    T = args.limit.get(preset, args.time)
+    T = window_end(args, preset)
 
     def prepare():
         sc = scenes.ensure(preset, seed=args.seed, quiet=True)
@@ -167,7 +178,7 @@ def save_series(folder, dest, upto):
     with open(os.path.join(folder, "valve_thermo.txt")) as fh:
         lines = fh.readlines()
     keep = [ln for ln in lines if ln.startswith("#") or not ln.strip()
-            or float(ln.split()[0]) <= upto + 1e-12]
+            or in_window(float(ln.split()[0]), upto)]
     with open(os.path.join(dest, "valve_thermo.txt"), "w") as fh:
         fh.writelines(keep)
     record = os.path.join(folder, "valve_run.txt")
@@ -179,10 +190,10 @@ def study(args):
     rows, series = [], {}
     for preset in args.presets:
         folder = run_preset(args, preset)
-        save_series(folder, os.path.join(args.out, "series", preset),
-                    args.limit.get(preset, args.time))
+        T = window_end(args, preset)
+        save_series(folder, os.path.join(args.out, "series", preset), T)
         series[preset] = s = read_series(folder)
-        full = observables(s, upto=args.limit.get(preset, args.time), dx=PRESETS[preset])
+        full = observables(s, upto=T, dx=PRESETS[preset])
         rows.append(dict(preset=preset, dx=PRESETS[preset], window=f"0-{full['t_end']:g} s",
                          **full))
     # the common window: the shortest run, so a truncated paper run is compared fairly
@@ -237,7 +248,8 @@ def write(args, rows, diffs, series):
     fig.tight_layout()
     fig.savefig(os.path.join(args.out, "convergence.png"), dpi=110)
     plt.close(fig)
-    plot_series(series, args.limit, args.time, os.path.join(args.out, "series.png"))
+    plot_series(series, {p: window_end(args, p) for p in series},
+                os.path.join(args.out, "series.png"))
     log(f"wrote {args.out}/convergence.csv, convergence.md, convergence.png, series.png")
 
 
@@ -245,12 +257,13 @@ SERIES_PANELS = (("gap1", 1e3, "valve 1 gap (mm)"), ("gap2", 1e3, "valve 2 gap (
                  ("Q", 1e6, "flow rate Q (mm^2/s)"), ("vmax", 1.0, "largest fluid speed (m/s)"))
 
 
-def plot_series(series, limit, T, path):
-    """The presets' series over their windows, one curve per preset in each panel: where in
-    the half-cycle the presets part, which the table's extremes do not show."""
+def plot_series(series, ends, path):
+    """The presets' series over their windows (ends: preset -> the window's end), one curve
+    per preset in each panel: where in the half-cycle the presets part, which the table's
+    extremes do not show."""
     fig, axes = plt.subplots(1, len(SERIES_PANELS), figsize=(3.4 * len(SERIES_PANELS), 3.0))
     for preset, s in sorted(series.items(), key=lambda kv: -PRESETS[kv[0]]):
-        keep = s["time"] <= limit.get(preset, T) + 1e-12
+        keep = in_window(s["time"], ends[preset])
         for ax, (col, scale, _) in zip(axes, SERIES_PANELS):
             ax.plot(s["time"][keep], s[col][keep] * scale, lw=1.0,
                     label=f"{preset} (dx = {PRESETS[preset] * 1e3:g} mm)")
