@@ -79,6 +79,10 @@ target_include_directories(dmpvalve_styles PUBLIC src-plugin "${LAMMPS_SOURCE_DI
 target_compile_definitions(dmpvalve_styles PUBLIC ${DMP_LAMMPS_DEFS})
 target_link_libraries(dmpvalve_styles PUBLIC MPI::MPI_C)
 target_compile_options(dmpvalve_styles PRIVATE -Wall -Wextra -Wno-unused-parameter)
+# no math function sets errno here (none is read), so sqrt() compiles to the instruction
+# alone: without this flag every square root in a pair loop also carries a test and a call
+# for a negative argument (the same results, two instructions more per pair)
+target_compile_options(dmpvalve_styles PRIVATE -fno-math-errno)
 
 # The plugin links no LAMMPS library: its LAMMPS symbols resolve against
 # the LAMMPS that loads it (Debian's liblammps.so.0, or the shared

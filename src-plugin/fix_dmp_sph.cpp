@@ -629,10 +629,10 @@ void FixDMPSPH::setup(int /*vflag*/)
 }
 
 // what fix addforce and then fix enforce2d do to atom i in post_force
-void FixDMPSPH::body_force_on(int i, double **f, double **v, int dim) const
+inline void FixDMPSPH::body_force_on(double *fi, double *vi, int dim) const
 {
-  for (int d = 0; d < 3; d++) f[i][d] += fbody[d];
-  if (dim == 2) v[i][2] = f[i][2] = 0.0;
+  for (int d = 0; d < 3; d++) fi[d] += fbody[d];
+  if (dim == 2) vi[2] = fi[2] = 0.0;
 }
 
 void FixDMPSPH::add_body_force()
@@ -640,7 +640,7 @@ void FixDMPSPH::add_body_force()
   const int *mask = atom->mask;
   const int dim = domain->dimension;
   for (int i = 0; i < atom->nlocal; i++)
-    if (mask[i] & groupbit) body_force_on(i, atom->f, atom->v, dim);
+    if (mask[i] & groupbit) body_force_on(atom->f[i], atom->v[i], dim);
 }
 
 /* ----------------------------------------------------------------------
@@ -779,39 +779,65 @@ template <int VEST, int BODY, int INNER, int DENS>
 void FixDMPSPH::kick(double dthalf, double dtdrift, double dtdrift_out, double dtdens)
 {
   static_assert(DENS == DENS_NONE || INNER == KICK_ALL, "the density goes with whole steps");
-  double *rho = DMP::state_rho(atom, state);
-  const double *drho = DMP::state_drho(atom, state);
+  if (atom->nlocal == 0) return;    // x, v, f may not be allocated yet
+  if (domain->dimension == 2)
+    kick_dim<2, VEST, BODY, INNER, DENS>(dthalf, dtdrift, dtdrift_out, dtdens);
+  else
+    kick_dim<3, VEST, BODY, INNER, DENS>(dthalf, dtdrift, dtdrift_out, dtdens);
+}
+
+// The kick's loop, with the dimension known. This pass and its twin in final_integrate were
+// a sixth of a channel step through double** rows (every store could alias the row
+// pointers, so they were loaded again, and dthalf/m was divided per atom); it now reads the
+// per-atom arrays through flat pointers the compiler may take as not aliasing each other
+// (LAMMPS's x, v, f and the state's vest are each one contiguous block of 3 doubles per
+// atom), with the same arithmetic per atom in the same order: the same run bit for bit
+template <int DIM, int VEST, int BODY, int INNER, int DENS>
+void FixDMPSPH::kick_dim(double dthalf, double dtdrift, double dtdrift_out, double dtdens)
+{
+  double *__restrict rho = DMP::state_rho(atom, state);
+  const double *__restrict drho = DMP::state_drho(atom, state);
   // density_begin's and density_end's factors
   const double dtrho = density_begin_step(dtdens);
   const double half = 0.5 * dtdens;
-  double **x = atom->x;
-  double **v = atom->v;
-  double **f = atom->f;
-  double **vest = DMP::state_vest(atom, state);
-  const double *rmass = atom->rmass;
-  const double *mass = atom->mass;
-  const int *type = atom->type;
-  const int *mask = atom->mask;
-  const int dim = domain->dimension;
+  double *__restrict x = atom->x[0];
+  double *__restrict v = atom->v[0];
+  double *__restrict f = atom->f[0];
+  double *__restrict vest = DMP::state_vest(atom, state)[0];
+  const double *__restrict rmass = atom->rmass;
+  const double *__restrict mass = atom->mass;
+  const int *__restrict type = atom->type;
+  const int *__restrict mask = atom->mask;
+  const int gbit = groupbit, ibit = inner_groupbit;
   int nlocal = atom->nlocal;
   if (igroup == atom->firstgroup) nlocal = atom->nfirst;
+  // dthalf/m per type, divided once per kick rather than once per atom (the same quotient)
+  if (!rmass) {
+    dtfm_type.resize(atom->ntypes + 1);
+    for (int t = 1; t <= atom->ntypes; t++) dtfm_type[t] = dthalf / mass[t];
+  }
+  const double *__restrict dtfm_t = dtfm_type.data();
 
   for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
-    const bool in_inner = (mask[i] & inner_groupbit) != 0;
+    if (!(mask[i] & gbit)) continue;
+    const bool in_inner = (mask[i] & ibit) != 0;
     if (INNER == KICK_INNER_ONLY && !in_inner) continue;
     const double drift = (INNER == KICK_OUTER_DRIFT && !in_inner) ? dtdrift_out : dtdrift;
     if (DENS == DENS_BEGIN)
       density_begin_atom(i, rho, drho, dtrho);
     else if (DENS == DENS_END)
       density_end_atom(i, rho, drho, half);
-    const double dtfm = dthalf / (rmass ? rmass[i] : mass[type[i]]);
-    if (BODY) body_force_on(i, f, v, dim);    // 'force FX FY FZ', just before the kick reads f
-    for (int d = 0; d < dim; d++) {
-      if (VEST == VEST_SET) vest[i][d] = v[i][d] + 2.0 * dtfm * f[i][d];
-      if (VEST == VEST_ADD) vest[i][d] += dtfm * f[i][d];
-      v[i][d] += dtfm * f[i][d];
-      if (drift != 0.0) x[i][d] += drift * v[i][d];
+    const double dtfm = rmass ? dthalf / rmass[i] : dtfm_t[type[i]];
+    double *__restrict xi = x + 3 * i;
+    double *__restrict vi = v + 3 * i;
+    double *__restrict fi = f + 3 * i;
+    double *__restrict ui = vest + 3 * i;
+    if (BODY) body_force_on(fi, vi, DIM);    // 'force FX FY FZ', just before the kick reads f
+    for (int d = 0; d < DIM; d++) {
+      if (VEST == VEST_SET) ui[d] = vi[d] + 2.0 * dtfm * fi[d];
+      if (VEST == VEST_ADD) ui[d] += dtfm * fi[d];
+      vi[d] += dtfm * fi[d];
+      if (drift != 0.0) xi[d] += drift * vi[d];
     }
   }
 }

@@ -89,10 +89,13 @@ class FixDMPSPH : public Fix {
   void density_end_atom(int i, double *rho, const double *drho, double half) const;
   template <int VEST, int BODY = 0, int INNER = KICK_ALL, int DENS = DENS_NONE>
   void kick(double dthalf, double dtdrift, double dtdrift_out = 0.0, double dtdens = 0.0);
+  template <int DIM, int VEST, int BODY, int INNER, int DENS>
+  void kick_dim(double dthalf, double dtdrift, double dtdrift_out, double dtdens);
   void add_body_force();
   void check_inner_forces(int ilevel);
-  void body_force_on(int i, double **f, double **v, int dim) const;
+  void body_force_on(double *fi, double *vi, int dim) const;    // atom i's rows of f and v
 
+  std::vector<double> dtfm_type;           // the kick's dthalf/m per type (atoms without rmass)
   std::vector<std::string> restart_ids;    // dmp/sph entries of a restart file read before us
 
   int keyword_choice(int narg, char **arg, int iarg, std::initializer_list<const char *> names);

@@ -18,10 +18,13 @@
    - the loop is compiled twice more, for AVX2+FMA and AVX-512, and picked at
      run time ('simd auto'; the default stays the baseline copy, bit for bit
      the results of earlier builds): the plugin stays baseline x86-64, so one
-     build runs on any x86-64 node, and the loop, bound by its chain of
-     dependent multiplies and the square root, still gets the node's FMA;
+     build runs on any x86-64 node, and still gets the node's FMA;
+   - in those two copies, 2D scenes with one h and mu (the valve's) take four
+     neighbours per pass in the lanes of one register (eval_pairs4): the
+     scalar loop is bound by its instruction count, not by memory;
    - the density check is a flag folded into the packing loop; the atom is
-     looked for only when the flag says one is bad.
+     looked for only when the flag says one is bad; the same pass zeroes
+     drho and measures how far the atoms moved since the list was pruned.
 ------------------------------------------------------------------------- */
 
 #include "pair_dmp_sph.h"
@@ -83,6 +86,7 @@ inline bool density_ok(double r)
 #define DMP_ALWAYS_INLINE inline __attribute__((always_inline))
 #define DMP_TARGET_AVX2 __attribute__((target("avx2,fma")))
 #define DMP_TARGET_AVX512 __attribute__((target("avx512f,avx512vl,avx512dq,avx2,fma")))
+#include <immintrin.h>    // the four-pair loop of the AVX2 and AVX-512 copies
 #else
 #define DMP_SIMD_X86 0
 #define DMP_ALWAYS_INLINE inline
@@ -160,6 +164,7 @@ PairDMPSPH::PairDMPSPH(LAMMPS *lmp) : NoSlipPair(lmp, "dmp/sph")
   prune_numneigh = nullptr;
   prune_pairs = nullptr;
   prune_x = nullptr;
+  prune_movedsq = 0.0;
   nmax_prune = nall_prune = 0;
   nmax_prune_pairs = 0;
   prune_ncalls = -1;
@@ -526,19 +531,9 @@ bool PairDMPSPH::prune_is_stale() const
 {
   const int nall = atom->nlocal + atom->nghost;
   if (prune_ncalls != neighbor->ncalls || nall != nall_prune) return true;
-  const int dim = domain->dimension;
+  // the largest displacement since the prune, found by this step's packing pass
   const double limsq = PRUNE_MOVE * PRUNE_MOVE * prune_delta * prune_delta;
-  double **x = atom->x;
-  double movedsq = 0.0;
-  for (int i = 0; i < nall; i++) {
-    double dsq = 0.0;
-    for (int d = 0; d < dim; d++) {
-      const double dd = x[i][d] - prune_x[(bigint) i * dim + d];
-      dsq += dd * dd;
-    }
-    movedsq = std::max(movedsq, dsq);
-  }
-  return movedsq > limsq;
+  return prune_movedsq > limsq;
 }
 
 /* ----------------------------------------------------------------------
@@ -769,21 +764,9 @@ void PairDMPSPH::prepare_step()
   const int nall = nlocal + atom->nghost;
   const int dim = domain->dimension;
 
-  double *drho = DMP::state_drho(atom, state);
-  std::memset(drho, 0, sizeof(double) * nall);
-
   // walls: the SPH atoms no moving fix dmp/sph integrates
   // with mirror walls, uvisc holds the walls' (and the ghosts') rows; the fluid takes vest
   double **uvisc = viscous_velocities(cut, has_eos, true);
-  const int *mask = atom->mask;
-
-  // ghosts' arrays are only valid after the forward communication
-  const double *rho = DMP::state_rho(atom, state);
-  double **vest = DMP::state_vest(atom, state);
-  double **x = atom->x;
-  const int *type = atom->type;
-  const double *rmass = atom->rmass;
-  const double *mass = atom->mass;
 
   if (atom->nmax > nmax_packed) {
     nmax_packed = atom->nmax;
@@ -791,36 +774,84 @@ void PairDMPSPH::prepare_step()
     memory->create(packed, (bigint) nmax_packed * MAX_STRIDE, "pair:packed");
   }
 
-  const int use_mirror = (noslip == NOSLIP_MIRROR);
-  const int stride = 2 * dim + 3 + (use_mirror ? dim : 0);
+  // the pruned list's positions, where the atoms are the same as at the prune: the packing
+  // pass then also finds how far they have moved since (prune_is_stale)
+  const double *px = (prune_delta > 0.0 && prune_ncalls == neighbor->ncalls && nall == nall_prune)
+      ? prune_x
+      : nullptr;
+  bool all_ok;
+  if (noslip == NOSLIP_MIRROR)
+    all_ok = (dim == 2) ? pack_records<2, 1>(nall, uvisc, px) : pack_records<3, 1>(nall, uvisc, px);
+  else
+    all_ok = (dim == 2) ? pack_records<2, 0>(nall, uvisc, px) : pack_records<3, 0>(nall, uvisc, px);
+  // what a bad density packed is never read: the run stops here
+  if (!all_ok) report_bad_density();
+}
+
+/* ----------------------------------------------------------------------
+   prepare_step's packing of every atom's record (owned and ghost; the
+   ghosts' rho and vest are valid after the forward communication), with
+   the dimension and the wall model known: this pass over all atoms is a
+   tenth of the pair time, so it reads flat arrays and branches on the type
+   only. It also zeroes drho, and with prune_at (the positions at the last
+   prune) keeps the largest squared displacement since in prune_movedsq.
+   Returns whether every SPH density is positive and finite.
+------------------------------------------------------------------------- */
+
+template <int DIM, int MIRROR>
+bool PairDMPSPH::pack_records(int nall, double **uvisc, const double *prune_at)
+{
+  using L = Layout<DIM, MIRROR>;
+  const double *__restrict rho = DMP::state_rho(atom, state);
+  double *__restrict drho = DMP::state_drho(atom, state);
+  const double *__restrict vest = nall ? DMP::state_vest(atom, state)[0] : nullptr;
+  const double *__restrict x = nall ? atom->x[0] : nullptr;
+  const int *__restrict type = atom->type;
+  const int *__restrict mask = atom->mask;
+  const double *__restrict rmass = atom->rmass;
+  const double *__restrict mass = atom->mass;
+  const int nlocal = atom->nlocal;
+  double *__restrict pk = packed;
+  const double *__restrict x0 = prune_at;
   bool all_ok = true;
+  double movedsq = 0.0;
   for (int i = 0; i < nall; i++) {
-    double *p = packed + (bigint) i * stride;
+    double *__restrict p = pk + (bigint) i * L::STRIDE;
     const int t = type[i];
     const double m = rmass ? rmass[i] : mass[t];
-    for (int d = 0; d < dim; d++) {
-      p[d] = x[i][d];
-      p[dim + d] = vest[i][d];
+    for (int d = 0; d < DIM; d++) {
+      p[L::X + d] = x[3 * i + d];
+      p[L::U + d] = vest[3 * i + d];
     }
+    if (x0) {
+      double dsq = 0.0;
+      for (int d = 0; d < DIM; d++) {
+        const double dd = x[3 * i + d] - x0[(bigint) i * DIM + d];
+        dsq += dd * dd;
+      }
+      movedsq = std::max(movedsq, dsq);
+    }
+    drho[i] = 0.0;    // the pair loop's sums start here
     if (has_eos[t]) {
       const double r = rho[i];
       all_ok &= density_ok(r);
-      p[2 * dim] = DMP::tait_pressure(r, rho0[t], tait_b[t]) / (r * r);
-      p[2 * dim + 1] = m / r;
+      p[L::P] = DMP::tait_pressure(r, rho0[t], tait_b[t]) / (r * r);
+      p[L::MR] = m / r;
     } else {
-      p[2 * dim] = 0.0;
-      p[2 * dim + 1] = 0.0;
+      p[L::P] = 0.0;
+      p[L::MR] = 0.0;
     }
-    p[2 * dim + 2] = m;
-    if (use_mirror) {
+    p[L::M] = m;
+    if (MIRROR) {
+      // the fluid's own vest; the walls' (and the ghosts') rows the mirror built
       const bool ghost_or_wall = i >= nlocal ||
           DMP::WallMirror::is_wall(t, mask[i], has_eos, vest_groupbit);
-      const double *u = ghost_or_wall ? uvisc[i] : vest[i];
-      for (int d = 0; d < dim; d++) p[2 * dim + 3 + d] = u[d];
+      const double *u = ghost_or_wall ? uvisc[i] : vest + 3 * i;
+      for (int d = 0; d < DIM; d++) p[L::UV + d] = u[d];
     }
   }
-  // what a bad density packed is never read: the run stops here
-  if (!all_ok) report_bad_density();
+  prune_movedsq = movedsq;
+  return all_ok;
 }
 
 /* ----------------------------------------------------------------------
@@ -918,6 +949,15 @@ void PairDMPSPH::check_overlaps()
 
 /* ---------------------------------------------------------------------- */
 
+// the list the pair loops walk: the pruned one where there is one (the same pairs within h,
+// in the same order), else LAMMPS's
+void PairDMPSPH::loop_list(const int *&numneigh, int **&firstneigh) const
+{
+  const bool pruned = prune_delta > 0.0;
+  numneigh = pruned ? prune_numneigh : list->numneigh;
+  firstneigh = pruned ? prune_firstneigh : list->firstneigh;
+}
+
 // the branches on evflag and the core, outside the loop; then the copy this rank runs
 template <int DIM, int NEWTON, int UNIFORM, int MIRROR>
 void PairDMPSPH::eval_path(const bool evflag_, const bool core_)
@@ -949,12 +989,14 @@ void PairDMPSPH::eval_isa()
 template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG, int CORE>
 DMP_TARGET_AVX2 void PairDMPSPH::eval_avx2()
 {
+  if (DIM == 2 && UNIFORM && !EVFLAG) return eval_pairs4<NEWTON, MIRROR, CORE>();
   eval_body<DIM, NEWTON, UNIFORM, MIRROR, EVFLAG, CORE>();
 }
 
 template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG, int CORE>
 DMP_TARGET_AVX512 void PairDMPSPH::eval_avx512()
 {
+  if (DIM == 2 && UNIFORM && !EVFLAG) return eval_pairs4<NEWTON, MIRROR, CORE>();
   eval_body<DIM, NEWTON, UNIFORM, MIRROR, EVFLAG, CORE>();
 }
 #endif
@@ -976,10 +1018,9 @@ DMP_ALWAYS_INLINE void PairDMPSPH::eval_body()
   const double *const pk = packed;
   const int inum = list->inum;
   const int *ilist = list->ilist;
-  // the pruned list where there is one (the same pairs within h, in the same order)
-  const bool pruned = prune_delta > 0.0;
-  const int *numneigh = pruned ? prune_numneigh : list->numneigh;
-  int **firstneigh = pruned ? prune_firstneigh : list->firstneigh;
+  const int *numneigh;
+  int **firstneigh;
+  loop_list(numneigh, firstneigh);
 
   // the uniform case reads h, mu and the kernel factor once (set in setup())
   const double h_u = uni_h, cutsq_u = uni_h * uni_h, mu2_u = 2.0 * uni_mu, gf_u = uni_gf;
@@ -1006,6 +1047,10 @@ DMP_ALWAYS_INLINE void PairDMPSPH::eval_body()
     const double press_i = pi[L::P];
     const double mr_i = pi[L::MR];
     const double m_i = pi[L::M];
+    // i's factors of the pair terms, the same products as written in the loop
+    // (-m_i m_j ... and 2 mu m_i/rho_i ...), taken once per i
+    const double mneg_i = -m_i;
+    const double visc_i = (UNIFORM ? mu2_u : 0.0) * mr_i;
     double drho_i = 0.0;
 
     const int *jlist = firstneigh[i];
@@ -1014,11 +1059,11 @@ DMP_ALWAYS_INLINE void PairDMPSPH::eval_body()
       const int j = jlist[jj] & NEIGHMASK;
       const double *pj = pk + (bigint) j * L::STRIDE;
 
-      double del[DIM], rsq = 0.0;
-      for (int d = 0; d < DIM; d++) {
-        del[d] = xi[d] - pj[L::X + d];
-        rsq += del[d] * del[d];
-      }
+      // the sums start from their first term, not from 0.0 + (which the compiler must keep)
+      double del[DIM];
+      for (int d = 0; d < DIM; d++) del[d] = xi[d] - pj[L::X + d];
+      double rsq = del[0] * del[0];
+      for (int d = 1; d < DIM; d++) rsq += del[d] * del[d];
       const int jtype = UNIFORM ? 0 : type[j];
       const double cutsq_ij = UNIFORM ? cutsq_u : cutsq_i[jtype];
       if (rsq >= cutsq_ij) continue;
@@ -1028,14 +1073,15 @@ DMP_ALWAYS_INLINE void PairDMPSPH::eval_body()
       const double dh = h - r;
       const double wfd = (UNIFORM ? gf_u : gf_i[jtype]) * dh * dh;
 
-      double dv[DIM], dvv[DIM], vdotr = 0.0;
+      double dv[DIM], dvv[DIM];
       for (int d = 0; d < DIM; d++) {
         dv[d] = ui[d] - pj[L::U + d];
         dvv[d] = MIRROR ? uvi[d] - pj[L::UV + d] : dv[d];
-        vdotr += dv[d] * del[d];
       }
+      double vdotr = dv[0] * del[0];
+      for (int d = 1; d < DIM; d++) vdotr += dv[d] * del[d];
       const double m_j = pj[L::M];
-      double fpress = -m_i * m_j * (press_i + pj[L::P]) * wfd;
+      double fpress = mneg_i * m_j * (press_i + pj[L::P]) * wfd;
       // the core: few pairs are inside it, so a branch
       const double rc = CORE ? (UNIFORM ? rc_u : rc_i[jtype]) : 0.0;
       double ecore = 0.0;
@@ -1044,7 +1090,7 @@ DMP_ALWAYS_INLINE void PairDMPSPH::eval_body()
         fpress += k * (rc - r) / std::max(r, CORE_RMIN * rc);
         if (EVFLAG) ecore = 0.5 * k * (rc - r) * (rc - r);
       }
-      const double fvisc = (UNIFORM ? mu2_u : 2.0 * mu_i[jtype]) * mr_i * pj[L::MR] * wfd;
+      const double fvisc = (UNIFORM ? visc_i : 2.0 * mu_i[jtype] * mr_i) * pj[L::MR] * wfd;
 
       double fij[3] = {0.0, 0.0, 0.0};
       for (int d = 0; d < DIM; d++) {
@@ -1066,6 +1112,150 @@ DMP_ALWAYS_INLINE void PairDMPSPH::eval_body()
     drho[i] += drho_i;
   }
 }
+
+#if DMP_SIMD_X86
+/* ----------------------------------------------------------------------
+   eval_body's loop for the AVX2 and AVX-512 copies in 2D with one h and
+   mu (the valve's and the channel's scenes) on ordinary steps: four
+   neighbours j of atom i per pass, one in each lane of a 256-bit
+   register. Why: the scalar loop is bound by its instruction count (about
+   45 per pair, 17 of them multiplies on the core's two multiply ports),
+   not by memory (its time per pair is the same with 2k and 90k atoms);
+   here one instruction does a term for four pairs, so the arithmetic
+   shrinks to about a quarter, and what is left is the transposition of
+   four records into lanes and the scatter to j. The pair's arithmetic is
+   eval_body's, term for term and in its order (the compiler contracts
+   multiply-adds in both); what is summed into i and scattered to j is then
+   added one pair at a time in the list's order, as eval_body does. Lanes
+   past the list's end read the first neighbour again, and lanes beyond h
+   are computed and not added. Four lanes and not eight: an atom has about
+   ten neighbours within h, which fill three passes of four.
+------------------------------------------------------------------------- */
+
+// the 128-bit rows a, b, c, d of four records as lanes 0-3 of their two fields
+DMP_TARGET_AVX2 inline void lanes_of(const double *a, const double *b, const double *c,
+                                     const double *d, __m256d &lo, __m256d &hi)
+{
+  const __m256d ac =
+      _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(a)), _mm_loadu_pd(c), 1);
+  const __m256d bd =
+      _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(b)), _mm_loadu_pd(d), 1);
+  lo = _mm256_unpacklo_pd(ac, bd);
+  hi = _mm256_unpackhi_pd(ac, bd);
+}
+
+template <int NEWTON, int MIRROR, int CORE> DMP_TARGET_AVX2 inline void PairDMPSPH::eval_pairs4()
+{
+  using L = Layout<2, MIRROR>;
+  double **f = atom->f;
+  double *drho = DMP::state_drho(atom, state);
+  const int nlocal = atom->nlocal;
+  const double *const pk = packed;
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const int *numneigh;
+  int **firstneigh;
+  loop_list(numneigh, firstneigh);
+
+  const __m256d h = _mm256_set1_pd(uni_h);
+  const __m256d cutsq = _mm256_set1_pd(uni_h * uni_h);
+  const __m256d gf = _mm256_set1_pd(uni_gf);
+  const double mu2 = 2.0 * uni_mu;
+  const __m256d rc = _mm256_set1_pd(uni_core_rc);
+  const __m256d rmin = _mm256_set1_pd(CORE_RMIN * uni_core_rc);
+  const __m256d w2 = _mm256_set1_pd(uni_core_w2);
+
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double *pi = pk + (bigint) i * L::STRIDE;
+    const __m256d xi = _mm256_set1_pd(pi[L::X]), yi = _mm256_set1_pd(pi[L::X + 1]);
+    const __m256d uxi = _mm256_set1_pd(pi[L::U]), uyi = _mm256_set1_pd(pi[L::U + 1]);
+    const __m256d vxi = _mm256_set1_pd(pi[L::UV]), vyi = _mm256_set1_pd(pi[L::UV + 1]);
+    const __m256d press_i = _mm256_set1_pd(pi[L::P]);
+    const double m_i = pi[L::M];
+    const __m256d mi = _mm256_set1_pd(m_i);
+    const __m256d mneg_i = _mm256_set1_pd(-m_i);
+    const __m256d visc_i = _mm256_set1_pd(mu2 * pi[L::MR]);
+    __m128d fi = _mm_setzero_pd();
+    double drho_i = 0.0;
+
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    for (int jj = 0; jj < jnum; jj += 4) {
+      const int n = std::min(4, jnum - jj);
+      int j[4];
+      j[0] = jlist[jj] & NEIGHMASK;
+      for (int k = 1; k < 4; k++) j[k] = (k < n) ? (jlist[jj + k] & NEIGHMASK) : j[0];
+      const double *p[4];
+      for (int k = 0; k < 4; k++) p[k] = pk + (bigint) j[k] * L::STRIDE;
+
+      __m256d xj, yj;
+      lanes_of(p[0] + L::X, p[1] + L::X, p[2] + L::X, p[3] + L::X, xj, yj);
+      const __m256d dx = _mm256_sub_pd(xi, xj);
+      const __m256d dy = _mm256_sub_pd(yi, yj);
+      const __m256d rsq = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+      const int lanes = _mm256_movemask_pd(_mm256_cmp_pd(rsq, cutsq, _CMP_LT_OQ)) & ((1 << n) - 1);
+      if (!lanes) continue;
+
+      const __m256d r = _mm256_sqrt_pd(rsq);
+      const __m256d dh = _mm256_sub_pd(h, r);
+      const __m256d wfd = _mm256_mul_pd(_mm256_mul_pd(gf, dh), dh);
+
+      __m256d uxj, uyj;
+      lanes_of(p[0] + L::U, p[1] + L::U, p[2] + L::U, p[3] + L::U, uxj, uyj);
+      const __m256d dvx = _mm256_sub_pd(uxi, uxj);
+      const __m256d dvy = _mm256_sub_pd(uyi, uyj);
+      __m256d dvvx = dvx, dvvy = dvy;
+      if (MIRROR) {
+        __m256d wxj, wyj;
+        lanes_of(p[0] + L::UV, p[1] + L::UV, p[2] + L::UV, p[3] + L::UV, wxj, wyj);
+        dvvx = _mm256_sub_pd(vxi, wxj);
+        dvvy = _mm256_sub_pd(vyi, wyj);
+      }
+      const __m256d vdotr = _mm256_add_pd(_mm256_mul_pd(dvx, dx), _mm256_mul_pd(dvy, dy));
+      __m256d pj, mrj;
+      lanes_of(p[0] + L::P, p[1] + L::P, p[2] + L::P, p[3] + L::P, pj, mrj);
+      const __m256d mj = _mm256_set_pd(p[3][L::M], p[2][L::M], p[1][L::M], p[0][L::M]);
+      __m256d fpress =
+          _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(mneg_i, mj), _mm256_add_pd(press_i, pj)), wfd);
+      if (CORE) {
+        const __m256d in_core = _mm256_cmp_pd(r, rc, _CMP_LT_OQ);
+        if (_mm256_movemask_pd(in_core) & lanes) {
+          const __m256d k =
+              _mm256_div_pd(_mm256_mul_pd(_mm256_mul_pd(w2, mi), mj), _mm256_add_pd(mi, mj));
+          const __m256d push =
+              _mm256_div_pd(_mm256_mul_pd(k, _mm256_sub_pd(rc, r)), _mm256_max_pd(r, rmin));
+          fpress = _mm256_add_pd(fpress, _mm256_and_pd(in_core, push));
+        }
+      }
+      const __m256d fvisc = _mm256_mul_pd(_mm256_mul_pd(visc_i, mrj), wfd);
+      const __m256d fx = _mm256_add_pd(_mm256_mul_pd(dx, fpress), _mm256_mul_pd(dvvx, fvisc));
+      const __m256d fy = _mm256_add_pd(_mm256_mul_pd(dy, fpress), _mm256_mul_pd(dvvy, fvisc));
+      const __m256d vw = _mm256_mul_pd(vdotr, wfd);
+      alignas(32) double dr_i[4], dr_j[4];
+      _mm256_store_pd(dr_i, _mm256_mul_pd(mj, vw));
+      _mm256_store_pd(dr_j, _mm256_mul_pd(mi, vw));
+      // lanes 0 and 2 in f02, 1 and 3 in f13, each as (fx, fy)
+      const __m256d f02 = _mm256_unpacklo_pd(fx, fy), f13 = _mm256_unpackhi_pd(fx, fy);
+      const __m128d fij[4] = {_mm256_castpd256_pd128(f02), _mm256_castpd256_pd128(f13),
+                              _mm256_extractf128_pd(f02, 1), _mm256_extractf128_pd(f13, 1)};
+
+      // one pair at a time, in the list's order
+      for (int k = 0; k < 4; k++) {
+        if (!(lanes & (1 << k))) continue;
+        fi = _mm_add_pd(fi, fij[k]);
+        drho_i += dr_i[k];
+        if (NEWTON || j[k] < nlocal) {
+          _mm_storeu_pd(f[j[k]], _mm_sub_pd(_mm_loadu_pd(f[j[k]]), fij[k]));
+          drho[j[k]] += dr_j[k];
+        }
+      }
+    }
+    _mm_storeu_pd(f[i], _mm_add_pd(_mm_loadu_pd(f[i]), fi));
+    drho[i] += drho_i;
+  }
+}
+#endif
 
 /* ---------------------------------------------------------------------- */
 

@@ -80,6 +80,7 @@ class PairDMPSPH : public DMP::NoSlipPair {
   int *prune_numneigh;           // ... and numneigh
   int *prune_pairs;              // storage of the pruned j's (with LAMMPS's special bits)
   double *prune_x;               // positions at the last prune, owned + ghost
+  double prune_movedsq;          // largest squared displacement since, found when packing
   int nmax_prune, nall_prune;    // atoms the per-atom arrays hold; owned + ghost at the prune
   bigint nmax_prune_pairs;       // j's prune_pairs holds
   bigint prune_ncalls;           // neighbor->ncalls at the last prune (-1: none yet)
@@ -101,14 +102,18 @@ class PairDMPSPH : public DMP::NoSlipPair {
 
   void allocate();
   void prepare_step();
+  template <int DIM, int MIRROR>
+  bool pack_records(int nall, double **uvisc, const double *prune_at);
   bool prune_is_stale() const;
   void prune_list();
   void choose_simd_path();
+  void loop_list(const int *&numneigh, int **&firstneigh) const;
   template <int DIM, int NEWTON, int UNIFORM, int MIRROR> void eval_path(bool, bool);
   template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG, int CORE> void eval_isa();
   template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG, int CORE> void eval_avx2();
   template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG, int CORE> void eval_avx512();
   template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG, int CORE> void eval_body();
+  template <int NEWTON, int MIRROR, int CORE> void eval_pairs4();
   void report_bad_density();
   void check_overlaps();
   void find_type_masses();
