@@ -949,13 +949,21 @@ void PairDMPSPH::check_overlaps()
 
 /* ---------------------------------------------------------------------- */
 
-// the list the pair loops walk: the pruned one where there is one (the same pairs within h,
-// in the same order), else LAMMPS's
-void PairDMPSPH::loop_list(const int *&numneigh, int **&firstneigh) const
+// what the pair loops read of the atoms and the list, taken into locals once per call (the
+// stores into f and drho could alias the members, which would be reloaded for every
+// neighbour); the list is the pruned one where there is one (the same pairs within h, in the
+// same order), else LAMMPS's
+PairDMPSPH::LoopData PairDMPSPH::loop_data() const
 {
   const bool pruned = prune_delta > 0.0;
-  numneigh = pruned ? prune_numneigh : list->numneigh;
-  firstneigh = pruned ? prune_firstneigh : list->firstneigh;
+  return {atom->f,
+          DMP::state_drho(atom, state),
+          atom->nlocal,
+          packed,
+          list->inum,
+          list->ilist,
+          pruned ? prune_numneigh : list->numneigh,
+          pruned ? prune_firstneigh : list->firstneigh};
 }
 
 // the branches on evflag and the core, outside the loop; then the copy this rank runs
@@ -1008,26 +1016,19 @@ template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG, int CORE>
 DMP_ALWAYS_INLINE void PairDMPSPH::eval_body()
 {
   using L = Layout<DIM, MIRROR>;
-  double **f = atom->f;
-  double *drho = DMP::state_drho(atom, state);
+  const LoopData ld = loop_data();
+  double **f = ld.f;
+  double *drho = ld.drho;
   const int *type = atom->type;
-  const int nlocal = atom->nlocal;
-
-  // a local copy: the stores into f and drho could alias the member, which
-  // would be reloaded for every neighbour
-  const double *const pk = packed;
-  const int inum = list->inum;
-  const int *ilist = list->ilist;
-  const int *numneigh;
-  int **firstneigh;
-  loop_list(numneigh, firstneigh);
+  const int nlocal = ld.nlocal;
+  const double *const pk = ld.packed;
 
   // the uniform case reads h, mu and the kernel factor once (set in setup())
   const double h_u = uni_h, cutsq_u = uni_h * uni_h, mu2_u = 2.0 * uni_mu, gf_u = uni_gf;
   const double rc_u = uni_core_rc, w2_u = uni_core_w2;
 
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
+  for (int ii = 0; ii < ld.inum; ii++) {
+    const int i = ld.ilist[ii];
     const double *pi = pk + (bigint) i * L::STRIDE;
     const int itype = type[i];
     const double *cutsq_i = cutsq[itype];
@@ -1053,8 +1054,8 @@ DMP_ALWAYS_INLINE void PairDMPSPH::eval_body()
     const double visc_i = (UNIFORM ? mu2_u : 0.0) * mr_i;
     double drho_i = 0.0;
 
-    const int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
+    const int *jlist = ld.firstneigh[i];
+    const int jnum = ld.numneigh[i];
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       const double *pj = pk + (bigint) j * L::STRIDE;
@@ -1147,15 +1148,11 @@ DMP_TARGET_AVX2 inline void lanes_of(const double *a, const double *b, const dou
 template <int NEWTON, int MIRROR, int CORE> DMP_TARGET_AVX2 inline void PairDMPSPH::eval_pairs4()
 {
   using L = Layout<2, MIRROR>;
-  double **f = atom->f;
-  double *drho = DMP::state_drho(atom, state);
-  const int nlocal = atom->nlocal;
-  const double *const pk = packed;
-  const int inum = list->inum;
-  const int *ilist = list->ilist;
-  const int *numneigh;
-  int **firstneigh;
-  loop_list(numneigh, firstneigh);
+  const LoopData ld = loop_data();
+  double **f = ld.f;
+  double *drho = ld.drho;
+  const int nlocal = ld.nlocal;
+  const double *const pk = ld.packed;
 
   const __m256d h = _mm256_set1_pd(uni_h);
   const __m256d cutsq = _mm256_set1_pd(uni_h * uni_h);
@@ -1165,8 +1162,8 @@ template <int NEWTON, int MIRROR, int CORE> DMP_TARGET_AVX2 inline void PairDMPS
   const __m256d rmin = _mm256_set1_pd(CORE_RMIN * uni_core_rc);
   const __m256d w2 = _mm256_set1_pd(uni_core_w2);
 
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
+  for (int ii = 0; ii < ld.inum; ii++) {
+    const int i = ld.ilist[ii];
     const double *pi = pk + (bigint) i * L::STRIDE;
     const __m256d xi = _mm256_set1_pd(pi[L::X]), yi = _mm256_set1_pd(pi[L::X + 1]);
     const __m256d uxi = _mm256_set1_pd(pi[L::U]), uyi = _mm256_set1_pd(pi[L::U + 1]);
@@ -1179,8 +1176,8 @@ template <int NEWTON, int MIRROR, int CORE> DMP_TARGET_AVX2 inline void PairDMPS
     __m128d fi = _mm_setzero_pd();
     double drho_i = 0.0;
 
-    const int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
+    const int *jlist = ld.firstneigh[i];
+    const int jnum = ld.numneigh[i];
     for (int jj = 0; jj < jnum; jj += 4) {
       const int n = std::min(4, jnum - jj);
       int j[4];

@@ -107,7 +107,17 @@ class PairDMPSPH : public DMP::NoSlipPair {
   bool prune_is_stale() const;
   void prune_list();
   void choose_simd_path();
-  void loop_list(const int *&numneigh, int **&firstneigh) const;
+  struct LoopData {
+    double **f;
+    double *drho;
+    int nlocal;
+    const double *packed;
+    int inum;
+    const int *ilist;
+    const int *numneigh;
+    int *const *firstneigh;
+  };
+  LoopData loop_data() const;
   template <int DIM, int NEWTON, int UNIFORM, int MIRROR> void eval_path(bool, bool);
   template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG, int CORE> void eval_isa();
   template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG, int CORE> void eval_avx2();
