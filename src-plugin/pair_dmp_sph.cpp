@@ -527,10 +527,16 @@ void PairDMPSPH::setup()
    own positions, which the forward communication has brought up to date.
 ------------------------------------------------------------------------- */
 
+// the atoms are those of the last prune: LAMMPS has not rebuilt its list since (nor moved
+// atoms between ranks or changed the ghosts), so prune_x lines up with x
+bool PairDMPSPH::prune_same_atoms() const
+{
+  return prune_ncalls == neighbor->ncalls && atom->nlocal + atom->nghost == nall_prune;
+}
+
 bool PairDMPSPH::prune_is_stale() const
 {
-  const int nall = atom->nlocal + atom->nghost;
-  if (prune_ncalls != neighbor->ncalls || nall != nall_prune) return true;
+  if (!prune_same_atoms()) return true;
   // the largest displacement since the prune, found by this step's packing pass
   const double limsq = PRUNE_MOVE * PRUNE_MOVE * prune_delta * prune_delta;
   return prune_movedsq > limsq;
@@ -776,9 +782,7 @@ void PairDMPSPH::prepare_step()
 
   // the pruned list's positions, where the atoms are the same as at the prune: the packing
   // pass then also finds how far they have moved since (prune_is_stale)
-  const double *px = (prune_delta > 0.0 && prune_ncalls == neighbor->ncalls && nall == nall_prune)
-      ? prune_x
-      : nullptr;
+  const double *px = (prune_delta > 0.0 && prune_same_atoms()) ? prune_x : nullptr;
   bool all_ok;
   if (noslip == NOSLIP_MIRROR)
     all_ok = (dim == 2) ? pack_records<2, 1>(nall, uvisc, px) : pack_records<3, 1>(nall, uvisc, px);

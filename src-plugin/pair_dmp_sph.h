@@ -104,6 +104,7 @@ class PairDMPSPH : public DMP::NoSlipPair {
   void prepare_step();
   template <int DIM, int MIRROR>
   bool pack_records(int nall, double **uvisc, const double *prune_at);
+  bool prune_same_atoms() const;
   bool prune_is_stale() const;
   void prune_list();
   void choose_simd_path();
