@@ -14,14 +14,15 @@ import os
 import shutil
 
 from analysis.paths import BUILD, ROOT
-from bench.sph_throughput import THROUGHPUT_DECK, run_lammps
+from bench.sph_throughput import THROUGHPUT_DECK, make_variants, ns_per_particle_step, run_lammps
 
 
 def timing(run):
     """ns per particle-step per core of the whole loop and of Pair and Modify."""
-    per = run["procs"] / (run["atoms"] * run["steps"]) * 1e9
-    return dict(total=run["loop"] * per, pair=run.get("t_pair", float("nan")) * per,
-                modify=run.get("t_modify", float("nan")) * per, vyrel=run.get("v_vyrel", float("nan")))
+    return dict(total=ns_per_particle_step(run, run["loop"]),
+                pair=ns_per_particle_step(run, run.get("t_pair", float("nan"))),
+                modify=ns_per_particle_step(run, run.get("t_modify", float("nan"))),
+                vyrel=run.get("v_vyrel", float("nan")))
 
 
 def measure(args):
@@ -34,9 +35,11 @@ def measure(args):
     for rep in range(args.repeats):
         for label, plugin in zip(labels, args.plugins):
             k += 1
-            variables = dict(style="dmp", noslip="plain", density="halfstep",
-                             dmp_plugin=os.path.abspath(plugin), res=args.res, nx=args.nx,
-                             steps=args.steps, umax=0.1, simd=args.simd, fused=args.fused)
+            # sph_throughput's dmp_plain (the peer's model), with this plugin
+            _, model, _ = make_variants(args.lmp, None, os.path.abspath(plugin), False,
+                                        codes=("dmp_plain",))["dmp_plain"]
+            variables = dict(model, res=args.res, nx=args.nx, steps=args.steps, umax=0.1,
+                             simd=args.simd, fused=args.fused)
             logfile = os.path.join(args.out, f"{label[0]}_r{rep}.log")
             _, runs = run_lammps(args.lmp, THROUGHPUT_DECK, variables, logfile, np=args.np)
             t = timing(runs[-1])

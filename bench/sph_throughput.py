@@ -169,6 +169,12 @@ def throughput(args, variants, outdir, failed):
     return rows
 
 
+def ns_per_particle_step(run, seconds):
+    """Nanoseconds per particle-step per core that `seconds` of a run's loop (all of it, or
+    one section of LAMMPS's timing breakdown) stand for."""
+    return seconds * run["procs"] / (run["atoms"] * run["steps"]) * 1e9
+
+
 def summarise_throughput(rows, stat):
     """(size, code, np) -> summary dict; the representative run is the best
     (shortest loop) or the median one, as asked."""
@@ -190,9 +196,7 @@ def summarise_throughput(rows, stat):
             s[f"pct_{sec.lower()}"] = rep.get(f"pct_{sec.lower()}")
             s[f"t_{sec.lower()}"] = rep.get(f"t_{sec.lower()}")
             t = rep.get(f"t_{sec.lower()}")
-            # nanoseconds per particle-step spent in this section (per core)
-            s[f"ns_{sec.lower()}"] = (t * rep["procs"] / (rep["atoms"] * rep["steps"]) * 1e9
-                                      if t is not None else None)
+            s[f"ns_{sec.lower()}"] = ns_per_particle_step(rep, t) if t is not None else None
         out[key] = s
     return out
 
