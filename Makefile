@@ -51,7 +51,7 @@ test-unit: build
 	cd $(BUILD) && ctest --output-on-failure
 
 # the Python lint (Debian's pyflakes: unused imports and variables, undefined names)
-PYTHON_SOURCES := geometry analysis bench tests/python inputs/include
+PYTHON_SOURCES := dmpvalve geometry analysis bench tests/python inputs/include
 lint: setup
 	$(PY) -m pyflakes $(PYTHON_SOURCES)
 

@@ -9,7 +9,7 @@ import importlib.abc
 import importlib.machinery
 import sys
 
-PACKAGES = ("analysis", "geometry")
+PACKAGES = ("dmpvalve", "analysis", "geometry")
 
 
 class _CheckoutFinder(importlib.abc.MetaPathFinder):

@@ -18,7 +18,7 @@ from scipy.spatial import cKDTree
 from analysis.agglomerates import box_coords
 from analysis.cli import write_rows
 from analysis.dumps import iter_frames
-from analysis.valve_plots import read_run_record, run_scene
+from analysis.run_record import read_run_record, run_scene
 
 
 def frame_pairs(atoms, bounds, dx, fluid_types, solid_types, below, reach):

@@ -29,7 +29,7 @@ from scipy.spatial import cKDTree
 from analysis import agglomerates
 from analysis.cli import write_rows
 from analysis.dumps import iter_frames
-from analysis.valve_plots import read_run_record, run_scene
+from analysis.run_record import read_run_record, run_scene
 
 ON_LEAFLET = 1.25     # r*: a sticky particle this close to a leaflet particle is on it
 

@@ -33,8 +33,8 @@ import sys
 import time
 
 from analysis import valve_plots
-from analysis.paths import ROOT, VALVE_DECK
-from analysis import lmp
+from dmpvalve.paths import ROOT, VALVE_DECK
+from dmpvalve import lmp
 from analysis.cli import positive, var_option
 from geometry import scene as scenes
 from geometry.params import GeometryError

@@ -29,6 +29,7 @@ from matplotlib.colors import BoundaryNorm  # noqa: E402
 
 from analysis import agglomerates  # noqa: E402
 from analysis.dumps import read_frames  # noqa: E402
+from analysis.run_record import read_run_record, run_scene  # noqa: E402
 
 SIZE_BOUNDS = [0.5, 1.5, 2.5, 4.5, 8.5, 16.5, 1e9]    # agglomerate size classes: 1, 2, 3-4, ...
 SIZE_LABELS = ["1", "2", "3-4", "5-8", "9-16", ">16"]
@@ -127,7 +128,6 @@ def animate(out, gif=None, fps=6, dpi=80, max_frames=60, scene=None, dt=None, qu
 
 
 def main(argv=None):
-    from analysis.valve_plots import read_run_record, run_scene
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("out", help="folder of a valve run (valve.dump, valve_run.txt)")
     ap.add_argument("--gif", help="output file (default OUT/valve_cycle.gif)")

@@ -25,8 +25,8 @@ import subprocess
 import sys
 import time
 
-from analysis.paths import ROOT, VALVE_DECK
-from analysis import lmp
+from dmpvalve.paths import ROOT, VALVE_DECK
+from dmpvalve import lmp
 from analysis.cli import positive, var_option
 
 RESUBMIT = 3

@@ -24,9 +24,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from analysis.dumps import read_frames  # noqa: E402
-from analysis.lmp import number_or_text  # noqa: E402
-from geometry.scene import SceneError  # noqa: E402
-from geometry.scene import load as load_scene  # noqa: E402
+from analysis.run_record import read_run_record, run_scene  # noqa: E402
 
 COLUMNS = ("time", "Q", "vmax", "gap1", "gap2", "n_outside", "F1", "F2")
 
@@ -139,30 +137,6 @@ def phase_frames(s, frames):
             k = int(np.argmin(np.abs(step_times / step_times.max() * times[-1] - t_pick)))
             picks.append((f"{label} (t = {t_pick:.2f} s)", frames[k]))
     return picks or [("last frame", frames[-1])]
-
-
-def read_run_record(out):
-    """OUT/valve_run.txt ("key value" lines written by inputs/valve.in) as a dict; {} when
-    the run predates it."""
-    path = os.path.join(out, "valve_run.txt")
-    rec = {}
-    if os.path.isfile(path):
-        with open(path) as fh:
-            for line in fh:
-                k, _, v = line.strip().partition(" ")
-                if k:
-                    rec[k] = number_or_text(v)
-    return rec
-
-
-def run_scene(rec):
-    """The run's scene (the record's geom folder, as the deck saw it from its working
-    directory); None when the run has no record or the folder is gone."""
-    geom = str(rec.get("geom", ""))
-    try:
-        return load_scene(geom) if geom else None
-    except SceneError:
-        return None
 
 
 def agglomerate_figures(out, rec, scene, quiet=True):

@@ -33,7 +33,7 @@ import numpy as np  # noqa: E402
 
 from analysis import agglomerates  # noqa: E402
 from analysis.cli import write_rows  # noqa: E402
-from analysis.valve_plots import read_run_record  # noqa: E402
+from analysis.run_record import read_run_record  # noqa: E402
 from bench.valve_convergence import run_valve  # noqa: E402
 from geometry import scene as scenes  # noqa: E402
 from geometry.params import PRESETS  # noqa: E402

@@ -15,8 +15,8 @@ import os
 import sys
 import tempfile
 
-from analysis.paths import ROOT
-from analysis import lmp
+from dmpvalve.paths import ROOT
+from dmpvalve import lmp
 
 
 def lmp_pair_time(deck_text, workdir):

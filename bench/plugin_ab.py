@@ -13,7 +13,7 @@ import argparse
 import os
 import shutil
 
-from analysis.paths import BUILD, ROOT
+from dmpvalve.paths import BUILD, ROOT
 from bench.sph_throughput import THROUGHPUT_DECK, make_variants, ns_per_particle_step, run_lammps
 
 

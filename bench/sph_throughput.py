@@ -31,8 +31,8 @@ import statistics
 import subprocess
 import time
 
-from analysis.paths import BUILD, PEER_LMP, ROOT
-from analysis import lmp
+from dmpvalve.paths import BUILD, PEER_LMP, ROOT
+from dmpvalve import lmp
 
 THROUGHPUT_DECK = "bench/poiseuille_throughput.in"
 VALIDATION_DECK = "inputs/validation/poiseuille.in"

@@ -24,7 +24,8 @@ import sys
 import numpy as np
 
 from analysis.cli import pair_option, write_rows
-from analysis.valve_plots import flow_figures, read_run_record, read_series
+from analysis.run_record import read_run_record
+from analysis.valve_plots import flow_figures, read_series
 
 # (key, what, scale, unit) of the table's columns
 OBSERVABLES = [

@@ -35,7 +35,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from analysis.cli import write_rows  # noqa: E402
-from analysis.paths import ROOT  # noqa: E402
+from dmpvalve.paths import ROOT  # noqa: E402
 from analysis.valve_plots import flow_figures, read_series  # noqa: E402
 from bench.valve_convergence import run_valve  # noqa: E402
 from geometry import scene as scenes  # noqa: E402

@@ -36,8 +36,8 @@ import subprocess
 import time
 
 from bench.valve_speed_error import DEFAULTS
-from analysis.paths import VALVE_DECK
-from analysis import lmp
+from dmpvalve.paths import VALVE_DECK
+from dmpvalve import lmp
 from geometry import scene as scenes
 
 SECTIONS = ("Pair", "Bond", "Neigh", "Comm", "Output", "Modify", "Other")

@@ -54,9 +54,10 @@ import time
 import numpy as np
 
 from analysis import agglomerates
-from analysis.valve_plots import read_run_record, read_series
-from analysis.paths import VALVE_DECK
-from analysis import lmp
+from analysis.run_record import read_run_record
+from analysis.valve_plots import read_series
+from dmpvalve.paths import VALVE_DECK
+from dmpvalve import lmp
 from geometry import scene as scenes
 
 PERIOD = 0.6

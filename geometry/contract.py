@@ -12,6 +12,8 @@ and into valve.json (`contract`), from which the analysis takes them through
 # the 4-2 reach (geometry/build.py, draw_sticky); 5: the springs' sub-steps by default
 # (geometry/rules.py, respa_auto)
 FORMAT = 5
+# the scene folder's files (geometry.writers writes them, geometry.scene reads them)
+DATA, PARAMS, JSON, PNG = "valve.data", "valve.params.in", "valve.json", "valve.png"
 
 # atom types (valve.data's Atoms and Masses): name -> number, and what each is
 T_FLUID, T_STICKY, T_FIXED, T_FLEX, T_LEAF, T_ANCHOR = 1, 2, 3, 4, 5, 6

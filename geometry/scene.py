@@ -17,11 +17,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from analysis.paths import BUILD
+from dmpvalve.paths import BUILD
 from geometry import rules
-from geometry.contract import FORMAT
-
-DATA, PARAMS, JSON, PNG = "valve.data", "valve.params.in", "valve.json", "valve.png"
+from geometry.contract import DATA, FORMAT, JSON, PARAMS
 SCENES = os.path.join(BUILD, "valve")
 
 

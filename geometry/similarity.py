@@ -10,8 +10,8 @@ Verlet, with inputs/valve.in's own cfl and respa defaults).
 """
 import argparse
 
-from analysis.lmp import deck_defaults
-from analysis.paths import VALVE_DECK
+from dmpvalve.lmp import deck_defaults
+from dmpvalve.paths import VALVE_DECK
 from geometry import rules
 from geometry.build import build, derived
 from geometry.params import PRESETS, default_params

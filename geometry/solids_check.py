@@ -384,7 +384,7 @@ def run_lammps(b, q, folder, lmp=None, guess=None, start="newton", nsteps=0, dt=
     displaced by guess (n, 2)) and after minimize (SOLIDS_START, SOLIDS_STATIC: dicts), its
     minimization's stats and, with nsteps > 0, the ring-down trace (times, displacements).
     depth: the body's depth in the deck (m; DECK says why)."""
-    from analysis import lmp as driver
+    from dmpvalve import lmp as driver
     os.makedirs(folder, exist_ok=True)
     tag = f"{b['preset']}_{b['name']}"
     deck, data = os.path.join(folder, "solids_check.in"), os.path.join(folder, f"{tag}.data")

@@ -9,9 +9,8 @@ import numpy as np
 
 from geometry import contract, rules
 from geometry.build import derived
-from geometry.contract import BOND_NAMES, MOL_LEAF, TYPE_NAMES
+from geometry.contract import BOND_NAMES, DATA, JSON, MOL_LEAF, PARAMS, PNG, TYPE_NAMES
 from geometry.params import PRESETS, TABLE1, progress
-from geometry.scene import DATA, JSON, PARAMS, PNG
 
 PARAM_VARS = [
     ("dx", "equal", "initial particle spacing (m)"),

@@ -14,8 +14,8 @@ import os
 import re
 import sys
 
-from analysis import lmp as driver
-from analysis.paths import ROOT
+from dmpvalve import lmp as driver
+from dmpvalve.paths import ROOT
 from geometry import scene
 
 # the well-formed deck the cases start from; {KEY} slots are replaced per case

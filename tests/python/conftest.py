@@ -1,22 +1,22 @@
 """Shared fixtures of the pytest suite: how to run lmp decks and read their summaries.
 
-The runs go through analysis.lmp, the one driver of the sweep, the cluster job and the
+The runs go through dmpvalve.lmp, the one driver of the sweep, the cluster job and the
 benchmarks; the names here (LMP, PLUGIN, run_lmp, mpi_env, summary, ...) are the suite's."""
 import os
 import shutil
 
 import pytest
 
-from analysis.paths import BUILD_2025, ROOT
-from analysis import lmp as driver
+from dmpvalve.paths import BUILD_2025, ROOT
+from dmpvalve import lmp as driver
 from geometry import scene as scenes
 
 # DMPVALVE_PLUGIN=path runs the suite against another build of the plugin, and
 # DMPVALVE_LMP=path with another lmp (make test-2025: LAMMPS 4 Feb 2025 and the
-# plugin built against it, build-2025/); analysis.lmp reads the same variables
+# plugin built against it, build-2025/); dmpvalve.lmp reads the same variables
 PLUGIN = os.environ.get("DMPVALVE_PLUGIN", driver.DEFAULT_PLUGIN)
 LMP = driver.default_lmp()
-# the plugin built for the second host LAMMPS (analysis.paths.LMP_2025)
+# the plugin built for the second host LAMMPS (dmpvalve.paths.LMP_2025)
 PLUGIN_2025 = os.path.join(BUILD_2025, "dmpvalveplugin.so")
 # True when the suite runs against the default hosts (Debian's lmp, build/)
 ON_DEBIAN_LMP = "DMPVALVE_LMP" not in os.environ

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from analysis.dumps import read_frames
-from analysis.paths import VALIDATION_DECKS
+from dmpvalve.paths import VALIDATION_DECKS
 from analysis.validate import last_frame_by_site
 from conftest import run_lmp, summary
 

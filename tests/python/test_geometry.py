@@ -458,8 +458,8 @@ def test_respa_auto_takes_the_fewest_springs_steps(scenes, preset, n):
     """respa auto (the deck's default): the fewest springs' sub-steps N with N dt_sp >= dt_ac,
     so that dt is the acoustic limit; under the similarity rules none at tiny and small,
     where the springs' step (~ dx^2) is longer than the fluid's (~ dx)."""
-    from analysis.lmp import deck_defaults
-    from analysis.paths import VALVE_DECK
+    from dmpvalve.lmp import deck_defaults
+    from dmpvalve.paths import VALVE_DECK
     d = build.derived(scenes[preset])
     vals = {k: d[k] for k in ("Kb_leaf", "mass_solid", "h", "c0")}
     deck = deck_defaults(VALVE_DECK)

@@ -13,7 +13,7 @@ import pytest
 from analysis import agglomerates
 from analysis.valve_plots import escaped_fluid, read_series
 from conftest import run_lmp, summary
-from analysis.paths import VALVE_DECK as DECK
+from dmpvalve.paths import VALVE_DECK as DECK
 from analysis.dumps import read_frames
 from sph_box import FIXES, SETUP
 

@@ -11,7 +11,7 @@ import os
 import numpy as np
 import pytest
 
-from analysis.paths import LMP_2025
+from dmpvalve.paths import LMP_2025
 from conftest import ON_DEBIAN_LMP, PLUGIN, PLUGIN_2025, ROOT, run_lmp, summary
 from analysis.dumps import read_frames
 

@@ -1,9 +1,9 @@
-"""analysis.lmp, the one way the Python starts LAMMPS: its command lines, its environment and
+"""dmpvalve.lmp, the one way the Python starts LAMMPS: its command lines, its environment and
 its reading of LAMMPS's output (on made-up text; the decks' own runs are the other tests)."""
 import pytest
 
-from analysis.paths import ROOT, VALVE_DECK
-from analysis import lmp
+from dmpvalve.paths import ROOT, VALVE_DECK
+from dmpvalve import lmp
 
 LOG = """\
 Step Time v_Q

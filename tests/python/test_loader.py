@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from analysis.dumps import read_dump
-from analysis.paths import PEER_LMP
+from dmpvalve.paths import PEER_LMP
 from conftest import ON_DEBIAN_LMP, ROOT, run_lmp
 
 DECK = os.path.join(ROOT, "inputs", "validation", "poiseuille.in")

@@ -2,7 +2,7 @@
 import os
 
 from conftest import run_lmp, summary
-from analysis.paths import VALIDATION_DECKS
+from dmpvalve.paths import VALIDATION_DECKS
 
 
 def test_cantilever_deflection_and_frequency(plugin_built, tmp_path):

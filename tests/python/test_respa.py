@@ -6,13 +6,13 @@ import re
 
 import numpy as np
 
-from analysis import lmp
+from dmpvalve import lmp
 import pytest
 
 from analysis.valve_plots import read_series
 from conftest import run_lmp, summary
-from analysis.paths import VALIDATION_DECKS as DECKS
-from analysis.paths import VALVE_DECK as DECK
+from dmpvalve.paths import VALIDATION_DECKS as DECKS
+from dmpvalve.paths import VALVE_DECK as DECK
 from analysis.dumps import read_frames
 from analysis.validate import last_frame_by_site
 

@@ -7,7 +7,7 @@ import pytest
 
 from analysis.dumps import read_frames
 from conftest import run_lmp
-from analysis.paths import VALVE_DECK as DECK
+from dmpvalve.paths import VALVE_DECK as DECK
 
 
 def _last_frame(out):

@@ -8,9 +8,9 @@ import pytest
 from analysis import valve_plots
 from analysis.valve_plots import flow_figures, read_series
 from conftest import run_lmp
-from analysis.paths import VALVE_DECK as DECK
+from dmpvalve.paths import VALVE_DECK as DECK
 from analysis.dumps import read_frames
-from analysis.lmp import deck_defaults
+from dmpvalve.lmp import deck_defaults
 
 
 def test_one_compressed_cycle(plugin_built, tiny_geometry, tiny_scene, tmp_path):

@@ -20,7 +20,7 @@ import re
 import shlex
 import subprocess
 
-from analysis.paths import BUILD, ROOT
+from dmpvalve.paths import BUILD, ROOT
 
 DEFAULT_PLUGIN = os.path.join(BUILD, "dmpvalveplugin.so")
 LOOP_RE = re.compile(r"Loop time of (\S+) on (\d+) procs for (\d+) steps with (\d+) atoms")

@@ -1,10 +1,11 @@
 """Where the checkout's parts are, for every module that runs a deck or reads a scene.
 
-The checkout's Python is three packages: `geometry` (the valve scene: generator, contract,
-loader), `analysis` (this one: the one way to run LAMMPS, `analysis.lmp`; the one reader of
-its text dumps, `analysis.dumps`; validation metrics, figures, the eps sweep, the cluster
-job) and `bench` (benchmarks). Everything runs from the checkout with Debian's Python, no
-install step (`pyproject.toml` holds the metadata and the command-line entry points).
+The checkout's Python is four packages: `dmpvalve` (this base: these paths and the one way
+to run LAMMPS, `dmpvalve.lmp`), `geometry` (the valve scene: generator, contract, loader),
+`analysis` (the one reader of text dumps, `analysis.dumps`; validation metrics, figures,
+the eps sweep, the cluster job) and `bench` (benchmarks). Everything runs from the checkout
+with Debian's Python, no install step (`pyproject.toml` holds the metadata and the
+command-line entry points).
 """
 import os
 
