@@ -30,8 +30,14 @@ COLUMNS = ("time", "Q", "vmax", "gap1", "gap2", "n_outside", "F1", "F2")
 
 
 def read_series(out):
-    data = np.loadtxt(os.path.join(out, "valve_thermo.txt"), ndmin=2)
-    return {name: data[:, k] for k, name in enumerate(COLUMNS)}
+    """OUT/valve_thermo.txt as {column: array}, the columns named by its title line (a
+    series of an older deck, without the valves' flows Q1 and Q2, by COLUMNS)."""
+    path = os.path.join(out, "valve_thermo.txt")
+    with open(path) as fh:
+        first = fh.readline()
+    names = first[1:].split() if first.startswith("#") else COLUMNS
+    data = np.loadtxt(path, ndmin=2)
+    return {name: data[:, k] for k, name in enumerate(names[:data.shape[1]])}
 
 
 def flow_figures(s, period):

@@ -250,6 +250,9 @@ def solid_parameters(p, lay=None):
             "Kb_leaf_scale": s_leaf, "Kb_flex_scale": s_flex,
             "mass_solid": m_s, "rho_solid": m_s / dx ** 2,
             "gamma_leaf": p["gamma_leaf"] * g, "gamma_flex": p["gamma_flex"] * g,
+            # Table 1's k_v read as a dashpot on each spring (bond_style dmp/spring)
+            "gamma_bond_leaf": p["gamma_leaf"] * rules.dashpot_scale(s_leaf),
+            "gamma_bond_flex": p["gamma_flex"] * rules.dashpot_scale(s_flex),
             "leaf_free": lay["leaf_free"], "flex_free": lay["flex_free"],
             "leaf_free_ref": ref["leaf_free"], "flex_free_ref": ref["flex_free"],
             "a_leaf_ref": ref["a_leaf"]}
@@ -271,6 +274,7 @@ def derived(sc):
         "mass": mass, "rstar": dx, "Krep": p["Krep_ref"] * rules.energy_scale(dx, p["dx_ref"]),
         "Kb_flex": sol["Kb_flex"], "Kb_leaf": sol["Kb_leaf"],
         "gamma_flex": sol["gamma_flex"], "gamma_leaf": sol["gamma_leaf"],
+        "gamma_bond_flex": sol["gamma_bond_flex"], "gamma_bond_leaf": sol["gamma_bond_leaf"],
         "mass_solid": sol["mass_solid"], "rho_solid": sol["rho_solid"],
         "Kb_flex_scale": sol["Kb_flex_scale"], "Kb_leaf_scale": sol["Kb_leaf_scale"],
         "F_contract": p["F_calib"] * p["F_ref"] * s, "period": p["period"], "yaxis": p["yaxis"],

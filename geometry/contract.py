@@ -10,8 +10,9 @@ and into valve.json (`contract`), from which the analysis takes them through
 # of the scene folder; geometry.scene.load() and inputs/valve.in check it. 3: the similarity
 # rules (doc/scaling.md); 4: the sticky particles start at least sqrt(10) dx apart, outside
 # the 4-2 reach (geometry/build.py, draw_sticky); 5: the springs' sub-steps by default
-# (geometry/rules.py, respa_auto)
-FORMAT = 5
+# (geometry/rules.py, respa_auto); 6: the springs' dashpots, gamma_bond_leaf and
+# gamma_bond_flex (the damping read as bond_style dmp/spring, doc/scaling.md)
+FORMAT = 6
 # the scene folder's files (geometry.writers writes them, geometry.scene reads them)
 DATA, PARAMS, JSON, PNG = "valve.data", "valve.params.in", "valve.json", "valve.png"
 

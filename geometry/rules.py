@@ -20,7 +20,8 @@ on dx; the deflection under a load per length
 scales with (Lfree / Lfree_ref)^4 too. The mass per length mu of a body is kept by a solid
 particle mass m_ref dx / dx_ref (Table 1's m_ref = 2e-5 kg; the fluid's is rho0 dx^2, which
 grows as dx^2), and the damping per length of
-fix viscous by gamma ~ dx; the solid's density in the SPH state is its mass over dx^2, so
+fix viscous by gamma ~ dx (the dashpot reading, bond_style dmp/spring, keeps instead each
+spring's retardation time gamma/(2K), so its gamma scales with K); the solid's density in the SPH state is its mass over dx^2, so
 that the no-slip coupling's volume m/rho stays dx^2. The stretching stiffness per length
 (~ K a) cannot be kept with the bending one at a fixed layer count: it is lower by
 (dx_ref / dx)^2 at coarse dx (doc/scaling.md says what that costs).
@@ -64,6 +65,14 @@ def solid_mass(m_ref, dx, dx_ref):
 def damping_scale(dx, dx_ref):
     """fix viscous gamma(dx) / gamma_ref: the paper's damping per length of a body."""
     return dx / dx_ref
+
+
+def dashpot_scale(spring_scale):
+    """bond_style dmp/spring gamma(dx) / gamma_ref, for a body whose springs K scale by
+    `spring_scale`: a dashpot in parallel with each spring makes the body a Kelvin-Voigt
+    solid of retardation time tau = gamma / (2 K), and its bending mode n a damping ratio
+    omega_n tau / 2; the similarity rules keep omega_n, so gamma scales with K."""
+    return spring_scale
 
 
 def surface_offset(dx, dx_ref):

@@ -29,6 +29,8 @@ ROWS = [
     ("Kb_flex_scale", "Kb_flex / Table 1's", "", ".4g"),
     ("gamma_leaf", "leaflet damping (fix viscous)", "kg/s", ".3g"),
     ("gamma_flex", "flexible-wall damping", "kg/s", ".3g"),
+    ("gamma_bond_leaf", "leaflet spring dashpot (bond_style dmp/spring)", "kg/s", ".3g"),
+    ("gamma_bond_flex", "flexible-wall spring dashpot", "kg/s", ".3g"),
     ("Krep", "12-6 repulsion K", "J/m", ".3g"),
     ("F_table1", "Table 1's force per wall particle", "N/m", ".3g"),
     ("F_contract", "the scene's force per wall particle", "N/m", ".3g"),

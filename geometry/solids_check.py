@@ -124,6 +124,7 @@ def body(name, preset):
     if name == "leaflet":
         x, y, anchor, tip = shapes.leaflet(0, lay)
         a, K, L, layers = lay["a_leaf"], sol["Kb_leaf"], lay["leaf_free"], N_LEAF_LAYERS
+        gamma, gamma_bond = sol["gamma_leaf"], sol["gamma_bond_leaf"]
         nrm = np.array([lay["sin_t"], lay["cos_t"]])          # toward the wall
         j = np.rint(((x - x[0]) * nrm[0] + (y - y[0]) * nrm[1]) / a).astype(int)
         direction = -nrm                                      # away from the wall
@@ -133,6 +134,7 @@ def body(name, preset):
     elif name == "strip":
         x, y, anchor = shapes.flex_strip(0, lay)
         a, K, L, layers = lay["dx"], sol["Kb_flex"], lay["flex_free"], N_FLEX_LAYERS
+        gamma, gamma_bond = sol["gamma_flex"], sol["gamma_bond_flex"]
         j = np.rint((y - y.min()) / a).astype(int)            # j = 0: the lumen side
         i = np.rint((x - x.min()) / a).astype(int)
         direction = np.array([0.0, -1.0])                     # toward the axis
@@ -144,6 +146,7 @@ def body(name, preset):
     bonds = shapes.lattice_bonds(x, y, a, 1, 2)
     return dict(name=name, preset=preset, dx=lay["dx"], x=x, y=y, anchor=anchor, bonds=bonds,
                 a=a, K=K, r0=rest, mass=sol["mass_solid"], layers=layers, L=L,
+                gamma=gamma, gamma_bond=gamma_bond,
                 loaded=(j == 0) & ~anchor, direction=direction, observed=observed,
                 support=support)
 
@@ -241,10 +244,24 @@ def linear(b, q):
     Kf = stiffness(b)[free][:, free].tocsc()
     u, f = np.zeros(len(free)), load_vector(b, q)
     u[free] = sla.spsolve(Kf, f[free])
-    lam = sla.eigsh(Kf, k=1, sigma=0.0, which="LM", return_eigenvectors=False)[0]
+    lam, phi = sla.eigsh(Kf, k=1, sigma=0.0, which="LM")
     omega_max = math.sqrt(abs(Kf).sum(axis=1).max() / b["mass"])
-    return dict(u=u.reshape(-1, 2), deflection=observe(b, u), omega=math.sqrt(lam / b["mass"]),
-                omega_max=omega_max, work=float(f @ u))
+    return dict(u=u.reshape(-1, 2), deflection=observe(b, u), omega=math.sqrt(lam[0] / b["mass"]),
+                omega_max=omega_max, work=float(f @ u), mode=phi[:, 0])
+
+
+def modal_damping(b, mode, omega1):
+    """The first bending mode's damping ratio under each reading of Table 1's k_v (the
+    scene's gamma at this dx): zeta = phi^T C phi / (2 omega1 phi^T M phi) over the free
+    particles, C = gamma I for fix viscous (every particle dragged at its absolute
+    velocity) and C = sum gamma_bond n n^T over the bonds for a dashpot on each spring
+    (bond_style dmp/spring: the rest stiffness matrix with 2K -> gamma_bond). Above 1 the
+    mode is overdamped and relaxes in about 2 zeta / omega1."""
+    free = free_dofs(b)
+    dashpots = stiffness(dict(b, K=0.5 * b["gamma_bond"]))[free][:, free]
+    mass = b["mass"] * float(mode @ mode)
+    return dict(viscous=b["gamma"] * float(mode @ mode) / (2.0 * omega1 * mass),
+                bond=float(mode @ (dashpots @ mode)) / (2.0 * omega1 * mass))
 
 
 def equilibrium(b, q, u, most=20):
@@ -465,6 +482,7 @@ def measure(name, preset, lmp=None, out=None, nve=True, q=None, q_factor=1.0, st
                     start=start, nsteps=nsteps, dt=dt, nevery=nevery, depth=depth)
     omega_lmp = 2 * math.pi / period(*lm["trace"], what=f"{preset} {name}") if nve else None
     s0, s1, fn = lm["start"], lm["static"], lm["load_fnorm"]
+    zeta = modal_damping(b, lin["mode"], lin["omega"])
     return dict(body=name, preset=preset, dx=b["dx"], a=b["a"], K=b["K"], mass=b["mass"],
                 L=b["L"], n=len(b["x"]), n_free=int(np.count_nonzero(~b["anchor"])),
                 n_loaded=int(np.count_nonzero(b["loaded"])), q=q, force=q * b["a"],
@@ -472,6 +490,8 @@ def measure(name, preset, lmp=None, out=None, nve=True, q=None, q_factor=1.0, st
                 omega_beam=th["omega"], deflection_linear=lin["deflection"],
                 deflection_newton=observe(b, u_eq), newton_residual=res_eq,
                 omega_eigen=lin["omega"], omega_max=lin["omega_max"],
+                gamma=b["gamma"], gamma_bond=b["gamma_bond"],
+                zeta_viscous=zeta["viscous"], zeta_bond=zeta["bond"],
                 deflection=s1["w"], omega_lammps=omega_lmp, dt=dt, nsteps=nsteps,
                 start=dict(kind=start, deflection=s0["w"], fnorm_rel=s0["fnorm"] / fn),
                 minimize=dict(style=lm["style"], stop=lm["stop"], iterations=lm["iterations"],
@@ -536,7 +556,7 @@ def table(results, errors):
     LAMMPS, the linear lattice and beam theory, and the errors against the paper preset."""
     rows = ["| preset | body | n | w LAMMPS (m) | w linear (m) | w beam (m) | w vs paper | "
             "omega1 LAMMPS (rad/s) | omega1 eigen | omega1 beam | LAMMPS / eigen - 1 | "
-            "omega1 vs paper | eigen vs paper |", "|" + "---|" * 13]
+            "omega1 vs paper | eigen vs paper | zeta1 viscous | zeta1 bond |", "|" + "---|" * 15]
     for preset, bodies in results.items():
         for name, r in bodies.items():
             e, ran = errors[preset][name], r["omega_lammps"] is not None
@@ -546,7 +566,8 @@ def table(results, errors):
                         f"{r['deflection_linear']:.5e} | {r['deflection_beam']:.5e} | "
                         f"{e['deflection']:+.2%} | {om} | {r['omega_eigen']:.5g} | "
                         f"{r['omega_beam']:.5g} | {le} | {e['omega']:+.2%}"
-                        f"{'' if ran else ' (eigen)'} | {e['omega_eigen']:+.2%} |")
+                        f"{'' if ran else ' (eigen)'} | {e['omega_eigen']:+.2%} | "
+                        f"{r['zeta_viscous']:.3g} | {r['zeta_bond']:.3g} |")
     return "\n".join(rows)
 
 

@@ -102,3 +102,24 @@ def test_deflection_is_linear_in_the_load(lmp, tmp_path, preset, start, body):
     w = [sc.measure(body, preset, lmp=lmp, out=str(tmp_path / str(f)), nve=False,
                     start=start, q_factor=f)["deflection"] for f in (1.0, 2.0)]
     assert w[1] / w[0] == pytest.approx(2.0, rel=LINEAR_TOL), w
+
+
+@pytest.mark.parametrize("preset", ["tiny", "small", "paper"])
+@pytest.mark.parametrize("body", sc.BODIES)
+def test_first_mode_damping_under_both_readings(preset, body):
+    """The modal projection of each reading's damping matrix: fix viscous gives
+    gamma / (2 m omega1); a dashpot on every spring, whose matrix is the stiffness's with 2K ->
+    gamma_bond, gives the Kelvin-Voigt omega1 tau / 2 with tau = gamma_bond / (2K); both kept
+    by the similarity rules within 1% of the paper body's."""
+    b = sc.body(body, preset)
+    lin = sc.linear(b, sc.load_q(body))
+    z = sc.modal_damping(b, lin["mode"], lin["omega"])
+    assert z["viscous"] == pytest.approx(b["gamma"] / (2 * b["mass"] * lin["omega"]), rel=1e-9)
+    assert z["bond"] == pytest.approx(lin["omega"] * b["gamma_bond"] / (2 * b["K"]) / 2, rel=1e-6)
+    ref = sc.body(body, "paper")
+    lref = sc.linear(ref, sc.load_q(body))
+    zref = sc.modal_damping(ref, lref["mode"], lref["omega"])
+    assert z["viscous"] == pytest.approx(zref["viscous"], rel=0.01)
+    assert z["bond"] == pytest.approx(zref["bond"], rel=0.01)
+    # Table 1's numbers: overdamped bending under fix viscous, almost none as dashpots
+    assert z["viscous"] > 50 and z["bond"] < 1e-4
