@@ -14,8 +14,8 @@ against the series solution at nu t / L^2 = 0.05, 0.1, 0.5
 (analysis.validate.channel_errors). dmp/sph noslip plain and the peer
 implement the same model: their errors (and velocities) must agree.
 
-    /usr/bin/python3 -m bench.sph_throughput --out /tmp/sph_bench --np 1 2  # full, ~12 min
-    /usr/bin/python3 -m bench.sph_throughput --out /tmp/sph_quick --quick   # smoke test, ~15 s
+    /usr/bin/python3 -m bench.sph_throughput --out results/bench --np 1 2        # full, ~12 min
+    /usr/bin/python3 -m bench.sph_throughput --out results/bench-quick --quick  # smoke test, ~15 s
 
 Writes into --out: throughput_runs.csv (every run), throughput.csv (per size,
 code and rank count), errors.csv, summary.txt, sph_throughput.png, logs/.

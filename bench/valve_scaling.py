@@ -20,7 +20,7 @@ Part 4, a projection of the paper's 15 s run on a cluster node from the measured
 throughput and efficiencies.
 
     /usr/bin/python3 -m bench.valve_scaling --out results/bench-scaling      # ~8 min on 2 cores
-    /usr/bin/python3 -m bench.valve_scaling --out /tmp/vsc --quick           # tiny preset, ~1 min
+    /usr/bin/python3 -m bench.valve_scaling --out results/bench-scaling-quick --quick  # tiny, ~1 min
 
 Writes into --out: runs.csv (every run: ms/step, particle-steps/s, the timing breakdown and
 its spread over ranks), profile.txt (perf), scaling.md (the tables), scaling.png, logs/; the

@@ -36,7 +36,7 @@ A second sticky-particle draw (seed 2) of one setting per preset shows the reali
 noise: errors below it do not rank settings.
 
     /usr/bin/python3 -m bench.valve_speed_error --out results/bench-valve        # ~15 min, 2 cores
-    /usr/bin/python3 -m bench.valve_speed_error --out /tmp/vse --quick           # ~1 min
+    /usr/bin/python3 -m bench.valve_speed_error --out results/bench-valve-quick --quick    # ~1 min
 
 Writes into --out: runs/<setting>/ (each run's folder: log, thermo series, dump),
 speed_error.csv, speed_error.md (the table), speed_error.png; the last stdout line is

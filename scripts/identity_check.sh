@@ -2,17 +2,17 @@
 # Bit-identity check of a change that must not change behaviour: runs, with the checkout ROOT
 # (its generator, decks and build/dmpvalveplugin.so), the tiny valve scene for 0.02 s (1490
 # steps, 17-digit dumps) and every validation deck, into OUT. Compare two checkouts with
-#   git worktree add /tmp/base REV && cmake -S /tmp/base -B /tmp/base/build -DDMP_BUILD_TESTS=OFF \
-#     && cmake --build /tmp/base/build -j
-#   scripts/identity_check.sh /tmp/base /tmp/ident-base
-#   scripts/identity_check.sh "$PWD" /tmp/ident-new
-#   diff /tmp/ident-base/summaries.txt /tmp/ident-new/summaries.txt
+#   git worktree add ../base REV && cmake -S ../base -B ../base/build -DDMP_BUILD_TESTS=OFF \
+#     && cmake --build ../base/build -j
+#   scripts/identity_check.sh ../base results/ident-base
+#   scripts/identity_check.sh "$PWD" results/ident-new
+#   diff results/ident-base/summaries.txt results/ident-new/summaries.txt
 #   for f in valve/valve.dump valve/valve_sph.dump valve/valve_thermo.txt geom/valve.data; do
-#     cmp /tmp/ident-base/$f /tmp/ident-new/$f; done
+#     cmp results/ident-base/$f results/ident-new/$f; done
 set -euo pipefail
 [ $# -eq 2 ] || { echo "usage: $0 ROOT OUT" >&2; exit 2; }
-ROOT=$(cd "$1" && pwd); OUT=$2
-mkdir -p "$OUT"
+# both made absolute: the generator runs from ROOT, the decks from here
+ROOT=$(cd "$1" && pwd); OUT=$(mkdir -p "$2" && cd "$2" && pwd)
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1
 G=$OUT/geom; rm -rf "$G"
 (cd "$ROOT" && PYTHONPATH=$ROOT /usr/bin/python3 -m geometry.valve --preset tiny --seed 1 --out "$G" --no-png --quiet)

@@ -6,7 +6,7 @@
 #   bash examples/cluster/valve_job.slurm                        (no Slurm: plain mpirun)
 #
 # It builds nothing: build the plugin once on the login node against the cluster's LAMMPS
-# (README, "Building against another LAMMPS"), and generate the scene there too
+# (doc/loader.md, "Building against another LAMMPS tree"), and generate the scene there too
 # (/usr/bin/python3 -m geometry.valve --preset paper --seed 1 --out build/valve/paper-s1).
 # analysis.valve_job runs inputs/valve.in in pieces, stops before the wall time runs out
 # (exit 3), and this script then submits itself again, after this job, to go on; a job

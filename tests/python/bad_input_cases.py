@@ -13,6 +13,7 @@ import argparse
 import os
 import re
 import sys
+import tempfile
 
 from dmpvalve import lmp as driver
 from dmpvalve.paths import ROOT
@@ -476,6 +477,12 @@ def error_line(output):
     return "(no ERROR line)"
 
 
+def portable(message, tmp):
+    """The message with the case folders and the checkout as placeholders (TMP, DMP_ROOT):
+    the table is read on other machines."""
+    return message.replace(os.path.abspath(tmp), "TMP").replace(ROOT, "DMP_ROOT")
+
+
 def markdown(rows):
     out = ["| # | what is wrong | case | the error it gets |", "|---|---|---|---|"]
     for k, (c, msg) in enumerate(rows, 1):
@@ -504,7 +511,7 @@ def replace_between(text, start, end, table):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--markdown", help="write the table into this file between its markers")
-    ap.add_argument("--tmp", default="/tmp/dmpvalve-bad-input")
+    ap.add_argument("--tmp", default=os.path.join(tempfile.gettempdir(), "dmpvalve-bad-input"))
     ap.add_argument("--geom", help="the tiny scene (default: build/valve/tiny-s1, generated "
                                    "when missing)")
     ap.add_argument("--plugin", help="plugin library (default: the loader's)")
@@ -516,7 +523,7 @@ def main(argv=None):
         if a.only and c["id"] not in a.only:
             continue
         rc, out = run_case(c, os.path.join(a.tmp, c["id"]), a.geom, plugin=a.plugin)
-        rows.append((c, error_line(out)))
+        rows.append((c, portable(error_line(out), a.tmp)))
         print(f"[{c['id']}] rc={rc}: {rows[-1][1]}", flush=True)
     for c in VALID:
         if a.only and c["id"] not in a.only:

@@ -27,9 +27,9 @@ def test_command_line_plugin_and_launcher(monkeypatch):
     monkeypatch.delenv("DMPVALVE_PLUGIN", raising=False)
     monkeypatch.delenv("DMPVALVE_MPIRUN", raising=False)
     monkeypatch.setenv("DMPVALVE_LMP", "/opt/lmp")
-    cmd = lmp.command("d.in", {"res": 20, "out": "/tmp/x"})
+    cmd = lmp.command("d.in", {"res": 20, "out": "out/x"})
     assert cmd == ["/opt/lmp", "-in", "d.in", "-log", "none", "-var", "dmp_root", ROOT,
-                   "-var", "res", "20", "-var", "out", "/tmp/x"]
+                   "-var", "res", "20", "-var", "out", "out/x"]
     # the environment's plugin, unless the caller names one; mpirun for more than one rank
     monkeypatch.setenv("DMPVALVE_PLUGIN", "/p.so")
     assert cmd[:-6] + ["-var", "dmp_plugin", "/p.so"] == lmp.command("d.in", {})
