@@ -74,7 +74,8 @@ add_library(dmpvalve_styles OBJECT
   src-plugin/pair_dmp_fsi.cpp
   src-plugin/fix_dmp_sph.cpp
   src-plugin/fix_dmp_contract.cpp
-  src-plugin/fix_dmp_lsm.cpp)
+  src-plugin/fix_dmp_lsm.cpp
+  src-plugin/bond_dmp_spring.cpp)
 target_include_directories(dmpvalve_styles PUBLIC src-plugin "${LAMMPS_SOURCE_DIR}/src")
 target_compile_definitions(dmpvalve_styles PUBLIC ${DMP_LAMMPS_DEFS})
 target_link_libraries(dmpvalve_styles PUBLIC MPI::MPI_C)

@@ -7,7 +7,8 @@
    - dmpvalve_register(): direct registration for a LAMMPS without PLUGIN
      (Debian's lmp), called through the python command by
      inputs/include/dmpvalve_loader.py. It writes the same creators into
-     Force::pair_map and Modify::fix_map that the PLUGIN package writes.
+     Force::pair_map, Force::bond_map and Modify::fix_map that the PLUGIN
+     package writes.
    Both refuse a LAMMPS other than the one whose headers built the plugin:
    class layouts differ between versions, so a mismatch would crash later.
 ------------------------------------------------------------------------- */
@@ -21,6 +22,7 @@
 #include "modify.h"
 #include "version.h"
 
+#include "bond_dmp_spring.h"
 #include "fix_dmp_contract.h"
 #include "fix_dmp_lsm.h"
 #include "fix_dmp_sph.h"
@@ -45,35 +47,42 @@ template <typename T> Pair *create_pair(LAMMPS *lmp)
 {
   return new T(lmp);
 }
+template <typename T> Bond *create_bond(LAMMPS *lmp)
+{
+  return new T(lmp);
+}
 template <typename T> Fix *create_fix(LAMMPS *lmp, int narg, char **arg)
 {
   return new T(lmp, narg, arg);
 }
 
-enum StyleKind { PAIR, FIX };
+enum StyleKind { PAIR, BOND, FIX };
 
 struct StyleEntry {
   StyleKind kind;
   const char *name;
   const char *info;
   Force::PairCreator pair;
+  Force::BondCreator bond;
   Modify::FixCreator fix;
 };
 
 // The one list of what dmpvalve provides; both loaders read it.
 const StyleEntry STYLES[] = {
     {PAIR, "dmp/sph", "SPH: Lucy kernel, Tait EOS, Morris viscosity, continuity",
-     &create_pair<PairDMPSPH>, nullptr},
+     &create_pair<PairDMPSPH>, nullptr, nullptr},
     {PAIR, "dmp/fsi", "fluid-structure coupling: 12-6 repulsion and SPH-like no-slip viscosity",
-     &create_pair<PairDMPFSI>, nullptr},
+     &create_pair<PairDMPFSI>, nullptr, nullptr},
     {PAIR, "dmp/lj42", "4-2 Lennard-Jones attraction between sticky particles",
-     &create_pair<PairDMPLJ42>, nullptr},
+     &create_pair<PairDMPLJ42>, nullptr, nullptr},
+    {BOND, "dmp/spring", "harmonic spring with a dashpot on the bond's stretch rate", nullptr,
+     &create_bond<BondDMPSpring>, nullptr},
     {FIX, "dmp/sph", "SPH velocity-Verlet integration with density and velocity estimate", nullptr,
-     &create_fix<FixDMPSPH>},
+     nullptr, &create_fix<FixDMPSPH>},
     {FIX, "dmp/contract", "pulsed contraction force on two flexible wall sections, alternating",
-     nullptr, &create_fix<FixDMPContract>},
+     nullptr, nullptr, &create_fix<FixDMPContract>},
     {FIX, "dmp/lsm", "velocity Verlet for LSM bodies, their springs (bonds) sub-cycled", nullptr,
-     &create_fix<FixDMPLSM>},
+     nullptr, &create_fix<FixDMPLSM>},
 };
 
 // LAMMPS_VERSION of the tree we were compiled against ("29 Sep 2021")
@@ -116,12 +125,15 @@ void lammpsplugin_init(void *lmp_ptr, void *handle, void *regfunc)
   for (const auto &s : STYLES) {
     lammpsplugin_t plugin;
     plugin.version = LAMMPS_VERSION;
-    plugin.style = (s.kind == PAIR) ? "pair" : "fix";
+    plugin.style = (s.kind == PAIR) ? "pair" : (s.kind == BOND) ? "bond" : "fix";
     plugin.name = s.name;
     plugin.info = s.info;
     plugin.author = "dmpvalve developers";
+    // pair and bond creators take the instance alone (factory1), fixes their arguments too
     if (s.kind == PAIR)
       plugin.creator.v1 = (lammpsplugin_factory1 *) s.pair;
+    else if (s.kind == BOND)
+      plugin.creator.v1 = (lammpsplugin_factory1 *) s.bond;
     else
       plugin.creator.v2 = (lammpsplugin_factory2 *) s.fix;
     plugin.handle = handle;
@@ -146,6 +158,8 @@ int dmpvalve_register(void *lmp_ptr)
   for (const auto &s : STYLES) {
     if (s.kind == PAIR)
       (*lmp->force->pair_map)[s.name] = s.pair;
+    else if (s.kind == BOND)
+      (*lmp->force->bond_map)[s.name] = s.bond;
     else
       (*lmp->modify->fix_map)[s.name] = s.fix;
     n++;

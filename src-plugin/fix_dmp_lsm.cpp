@@ -37,6 +37,7 @@
 
 #include "atom.h"
 #include "bond.h"
+#include "bond_dmp_spring.h"
 #include "comm.h"
 #include "dmp_compat.h"
 #include "dmp_sph_state.h"
@@ -75,8 +76,8 @@ class ForceArraySwap {
 /* ---------------------------------------------------------------------- */
 
 FixDMPLSM::FixDMPLSM(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), nsub(1), dtv(0.0), dtf(0.0), dts(0.0), dtfs(0.0), fbond(nullptr),
-    nmax_fbond(0)
+    Fix(lmp, narg, arg), nsub(1), dtv(0.0), dtf(0.0), dts(0.0), dtfs(0.0), send_v(0),
+    fbond(nullptr), nmax_fbond(0)
 {
   int iarg = 3;
   while (iarg < narg) {
@@ -151,6 +152,14 @@ void FixDMPLSM::init()
                    "suffix, no -sf/-pk for bonds)",
                    id, style, suffix);
   }
+  // A bond style with a dashpot (dmp/spring, gamma > 0) reads the ghosts' velocities. Verlet
+  // sends them before its force pass, but the bonds evaluated between sub-steps would see the
+  // ghosts' velocities of the step's start while their owners have been kicked since: the
+  // damping force would then depend on which atoms are ghosts, i.e. on the decomposition
+  // (and with newton off the two copies of a bond would disagree). So the sub-steps send
+  // the velocities with the positions; Comm sizes its buffers after the fixes' init().
+  send_v = (nsub > 1 && BondDMPSpring::reads_velocities(force->bond)) ? 1 : 0;
+  comm_forward = send_v ? 6 : 3;
   check_integrators();
   reset_dt();
 }
@@ -315,12 +324,14 @@ void FixDMPLSM::bond_forces()
 
 /* ----------------------------------------------------------------------
    the ghosts' positions after a sub-step, with the periodic images' shift
-   (pbc as LAMMPS's Comm gives it: x, y, z, then the yz, xz, xy tilts)
+   (pbc as LAMMPS's Comm gives it: x, y, z, then the yz, xz, xy tilts),
+   and their velocities where the bond style reads them (init())
 ------------------------------------------------------------------------- */
 
 int FixDMPLSM::pack_forward_comm(int n, int *list, double *buf, int pbc_flag, int *pbc)
 {
   double **x = atom->x;
+  double **v = atom->v;
   double shift[3] = {0.0, 0.0, 0.0};
   if (pbc_flag) {
     if (domain->triclinic) {
@@ -339,6 +350,11 @@ int FixDMPLSM::pack_forward_comm(int n, int *list, double *buf, int pbc_flag, in
     buf[m++] = x[j][0] + shift[0];
     buf[m++] = x[j][1] + shift[1];
     buf[m++] = x[j][2] + shift[2];
+    if (send_v) {
+      buf[m++] = v[j][0];
+      buf[m++] = v[j][1];
+      buf[m++] = v[j][2];
+    }
   }
   return m;
 }
@@ -346,11 +362,17 @@ int FixDMPLSM::pack_forward_comm(int n, int *list, double *buf, int pbc_flag, in
 void FixDMPLSM::unpack_forward_comm(int n, int first, double *buf)
 {
   double **x = atom->x;
+  double **v = atom->v;
   int m = 0;
   for (int i = first; i < first + n; i++) {
     x[i][0] = buf[m++];
     x[i][1] = buf[m++];
     x[i][2] = buf[m++];
+    if (send_v) {
+      v[i][0] = buf[m++];
+      v[i][1] = buf[m++];
+      v[i][2] = buf[m++];
+    }
   }
 }
 

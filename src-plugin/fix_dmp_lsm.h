@@ -44,6 +44,7 @@ class FixDMPLSM : public Fix {
   double dtv;          // the outer step dt
   double dtf;          // dt/2 in force-to-velocity units: the outer half kick
   double dts, dtfs;    // the sub-step h = dt/N and h/2 in force-to-velocity units
+  int send_v;          // 1: the sub-steps send the ghosts' velocities too (a dashpot bond)
   double **fbond;      // the bond forces alone at the current positions (local + ghost rows)
   int nmax_fbond;      // rows allocated in fbond
   // the group's owned atoms, listed after each force pass (atoms are reordered only when

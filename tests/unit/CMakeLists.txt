@@ -26,3 +26,12 @@ set_tests_properties(pair_dmp_sph PROPERTIES
   ENVIRONMENT "OMPI_MCA_plm=isolated;OMPI_MCA_btl_vader_single_copy_mechanism=none"
   TIMEOUT 120)
 set_tests_properties(sph_kernel PROPERTIES TIMEOUT 30)
+
+add_executable(test_bond_dmp_spring test_bond_dmp_spring.cpp lammps_fixture.cpp
+  $<TARGET_OBJECTS:dmpvalve_styles>)
+target_link_libraries(test_bond_dmp_spring PRIVATE dmpvalve_styles ${LAMMPS_LIBRARY} GTest::gtest MPI::MPI_C)
+add_test(NAME bond_dmp_spring COMMAND test_bond_dmp_spring)
+# death tests re-execute the binary, as pair_dmp_sph's
+set_tests_properties(bond_dmp_spring PROPERTIES
+  ENVIRONMENT "OMPI_MCA_plm=isolated;OMPI_MCA_btl_vader_single_copy_mechanism=none"
+  TIMEOUT 120)
