@@ -29,7 +29,7 @@ from scipy.spatial import cKDTree
 from analysis import agglomerates
 from analysis.cli import write_rows
 from analysis.dumps import iter_frames
-from analysis.run_record import read_run_record, run_scene
+from analysis.run_record import read_run_record, run_period, run_scene
 
 ON_LEAFLET = 1.25     # r*: a sticky particle this close to a leaflet particle is on it
 
@@ -82,7 +82,7 @@ def run_measures(out, window="last-cycle"):
     scene = run_scene(rec)
     if scene is None:
         raise SystemExit(f"leaflet_accumulation: {out}/valve_run.txt names no scene folder")
-    dt, period = float(rec["dt"]), float(rec.get("period", 3.0))
+    dt, period = float(rec["dt"]), run_period(rec, scene)
     rows, near_m, on_m, ref_ids = [], [], [], None
     for h, a in iter_frames(f"{out}/valve.dump"):
         m, ids, near, on = frame_measures(a, h.bounds, scene)

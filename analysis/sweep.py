@@ -36,6 +36,7 @@ from analysis import valve_plots
 from dmpvalve.paths import ROOT, VALVE_DECK
 from dmpvalve import lmp
 from analysis.cli import positive, var_option
+from analysis.run_record import scene_default
 from geometry import scene as scenes
 from geometry.params import GeometryError
 
@@ -310,7 +311,8 @@ def parse_args(argv):
                     help="4-2 attraction sticky-leaflet: none (default, the paper's model), "
                          "same (each run's eps) or a paper-equivalent value (scaled as eps)")
     ap.add_argument("--time", type=positive, default=6.0, help="simulated time per run (s)")
-    ap.add_argument("--period", type=positive, default=3.0, help="contraction cycle (s)")
+    ap.add_argument("--period", type=positive, default=None,
+                    help="contraction cycle (s; default: the scene's)")
     ap.add_argument("--nframes", type=int, default=30, help="dump frames per run")
     ap.add_argument("--jobs", type=int, default=max(1, os.cpu_count() or 1),
                     help="runs at once (default: the number of cores)")
@@ -339,6 +341,7 @@ def parse_args(argv):
         ap.error(f"--var {sorted(clash)[0]}=...: set it with its own option (--{sorted(clash)[0]})")
     a.out = os.path.abspath(a.out)
     a.geom = os.path.abspath(a.geom) if a.geom else None
+    a.period = a.period if a.period is not None else scene_default("period", a.preset)
     return a
 
 

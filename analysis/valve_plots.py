@@ -11,7 +11,7 @@ OUT/valve_run.txt (period, dt, the scene folder) it also writes the agglomerate 
 the run, OUT/valve_agglomerates.csv, OUT/valve_sizes_all.csv and OUT/valve_agglomerates.png (mean and largest size
 against time, near the leaflets and elsewhere; analysis.agglomerates) and the run's
 animation OUT/valve_cycle.gif (analysis.valve_animation). --period overrides the record's
-period (3 s without a record).
+period (without a record: the scene generator's, geometry/params.py).
 """
 import argparse
 import csv
@@ -24,7 +24,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from analysis.dumps import read_frames  # noqa: E402
-from analysis.run_record import read_run_record, run_scene  # noqa: E402
+from analysis.run_record import read_run_record, run_period, run_scene  # noqa: E402
 
 COLUMNS = ("time", "Q", "vmax", "gap1", "gap2", "n_outside", "F1", "F2")
 
@@ -164,10 +164,10 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("out", help="folder of a valve run")
     ap.add_argument("--period", type=float,
-                    help="contraction cycle (s); default the run record's, else 3")
+                    help="contraction cycle (s); default the run record's")
     a = ap.parse_args(argv)
     rec = read_run_record(a.out)
-    period = a.period or float(rec.get("period", 3.0))
+    period = a.period or run_period(rec)
     s = read_series(a.out)
     figs = flow_figures(s, period)
     plot_series(s, os.path.join(a.out, "valve_series.png"))

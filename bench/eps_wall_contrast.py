@@ -26,6 +26,7 @@ import numpy as np
 from analysis import sweep
 from analysis.cli import write_rows
 from analysis.leaflet_accumulation import run_measures
+from analysis.run_record import scene_default
 
 MEASURES = [("n_near", "agglomerates near"), ("mean_near", "their mean size"),
             ("n_sticky_near", "sticky particles near"), ("n_on", "agglomerates on a leaflet"),
@@ -124,7 +125,8 @@ def parse_args(argv=None):
     ap.add_argument("--seeds", type=int, nargs=2, default=[1, 2],
                     help="the two draws of the sticky particles")
     ap.add_argument("--time", type=float, default=3.0)
-    ap.add_argument("--period", type=float, default=3.0)
+    ap.add_argument("--period", type=float, default=None,
+                    help="contraction cycle (s; default: the scene's)")
     ap.add_argument("--nframes", type=int, default=61)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--np", type=int, default=1)
@@ -139,6 +141,7 @@ def parse_args(argv=None):
         ap.error(f"--seeds {a.seeds[0]} {a.seeds[1]}: two different draws are needed for the "
                  "spread")
     a.out = os.path.abspath(a.out)
+    a.period = a.period if a.period is not None else scene_default("period", a.preset)
     return a
 
 

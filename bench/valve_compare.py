@@ -24,7 +24,7 @@ import sys
 import numpy as np
 
 from analysis.cli import pair_option, write_rows
-from analysis.run_record import read_run_record
+from analysis.run_record import read_run_record, run_period
 from analysis.valve_plots import flow_figures, read_series
 
 # (key, what, scale, unit) of the table's columns
@@ -49,7 +49,7 @@ def observables(folder, times):
         raise SystemExit(f"valve_compare: {folder} holds no valve_thermo.txt (not a valve run)")
     rec = read_run_record(folder)
     s = read_series(folder)
-    out = flow_figures(s, float(rec.get("period", 3.0)))
+    out = flow_figures(s, run_period(rec))
     out["vmax_median"] = float(np.median(s["vmax"]))
     agg = os.path.join(folder, "valve_agglomerates.csv")
     if os.path.isfile(agg):

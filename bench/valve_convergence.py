@@ -44,6 +44,7 @@ import numpy as np  # noqa: E402
 
 from dmpvalve import lmp  # noqa: E402
 from analysis.cli import write_rows  # noqa: E402
+from analysis.run_record import scene_default  # noqa: E402
 from dmpvalve.paths import ROOT  # noqa: E402
 from analysis.valve_plots import flow_figures, read_series  # noqa: E402
 from geometry import scene as scenes  # noqa: E402
@@ -147,7 +148,7 @@ def run_preset(args, preset):
 
     def prepare():
         sc = scenes.ensure(preset, seed=args.seed, quiet=True)
-        F = args.F_calib * sc.value("F_table1")
+        F = sc.contraction_force(args.F_calib)
         variables = {"preset": preset, "geom": sc.folder, "period": args.period,
                      "eps": args.eps, "F": repr(F), "nframes": args.nframes}
         return variables, (f"dx = {sc.dx:g} m, {sc.value('natoms'):.0f} particles, "
@@ -291,7 +292,8 @@ def parse_args(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--presets", nargs="+", default=["tiny", "small", "medium"],
                     choices=list(PRESETS))
-    ap.add_argument("--period", type=float, default=3.0, help="contraction cycle (s)")
+    ap.add_argument("--period", type=float, default=None,
+                    help="contraction cycle (s; default: the scene's)")
     ap.add_argument("--time", type=float, help="window from t = 0 (s); default period/2")
     ap.add_argument("--limit", nargs="*", help="PRESET=SECONDS: a shorter run for a preset")
     ap.add_argument("--use", nargs="*", help="PRESET=FOLDER: take the preset's run from FOLDER "
@@ -304,12 +306,12 @@ def parse_args(argv=None):
     ap.add_argument("--nframes", type=int, default=6)
     ap.add_argument("--out", default=os.path.join(ROOT, "results", "convergence"))
     a = ap.parse_args(argv)
+    a.period = a.period if a.period is not None else scene_default("period")
     a.time = a.time if a.time is not None else a.period / 2
     a.limit = parse_limit(a.limit)
     a.use = parse_limit(a.use, "--use", "FOLDER", str)
     if a.F_calib is None:
-        from geometry.params import default_params
-        a.F_calib = default_params()["F_calib"]
+        a.F_calib = scene_default("F_calib")
     return a
 
 

@@ -2,12 +2,12 @@
 setting pumps one way at the paper's speed (doc/scaling.md, "The force").
 
   /usr/bin/python3 -m bench.valve_force [--preset small] [--F-calib 0.2 0.5 1]
-        [--gamma-leaf 1] [--cases F:G ...] [--waveform smooth] [--time 3] [--np 2 | --jobs 2]
+        [--leaf-damping 1] [--cases F:D ...] [--waveform smooth] [--time 3] [--np 2 | --jobs 2]
         [--use NAME=FOLDER ...] [--out results/force]
 
 Every combination of --F-calib (F over Table 1's F, scaled by dx as the scene scales it) and
---gamma-leaf (the leaflets' fix viscous damping over the scene's, which keeps Table 1's damping
-per length) runs inputs/valve.in for --time from t = 0 with eps = 1e-16 (the flow alone), in
+--leaf-damping (a factor on the leaflets' fix viscous damping gamma_leaf, kg/s, of the scene,
+which keeps Table 1's damping per length) runs inputs/valve.in for --time from t = 0 with eps = 1e-16 (the flow alone), in
 OUT/<name> (name: F<F_calib>, plus -g<factor> when the damping is changed). A folder that holds
 its run's last line is read, not run again, so the study resumes after a stop; --use takes a
 case's run from another folder (a run of the same scene, force and damping).
@@ -35,6 +35,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from analysis.cli import write_rows  # noqa: E402
+from analysis.run_record import scene_default  # noqa: E402
 from dmpvalve.paths import ROOT  # noqa: E402
 from analysis.valve_plots import flow_figures, read_series  # noqa: E402
 from bench.valve_convergence import run_valve  # noqa: E402
@@ -51,8 +52,8 @@ def log(msg):
     print(f"[bench.valve_force {time.strftime('%H:%M:%S')}] {msg}", flush=True)
 
 
-def case_name(F_calib, gamma_leaf):
-    return f"F{F_calib:g}" + ("" if gamma_leaf == 1 else f"-g{gamma_leaf:g}")
+def case_name(F_calib, leaf_damping):
+    return f"F{F_calib:g}" + ("" if leaf_damping == 1 else f"-g{leaf_damping:g}")
 
 
 def figures(series, period, dx):
@@ -78,16 +79,16 @@ def figures(series, period, dx):
     return out
 
 
-def run_case(args, sc, F_calib, gamma_leaf):
+def run_case(args, sc, F_calib, leaf_damping):
     """Runs (or reuses) one case; returns its folder."""
-    name = case_name(F_calib, gamma_leaf)
-    F, gamma = F_calib * sc.value("F_table1"), gamma_leaf * sc.value("gamma_leaf")
+    name = case_name(F_calib, leaf_damping)
+    F, gamma = sc.contraction_force(F_calib), sc.leaflet_damping(leaf_damping)
 
     def prepare():
         variables = {"preset": args.preset, "geom": sc.folder, "period": args.period,
                      "eps": 1e-16, "F": repr(F), "waveform": args.waveform,
                      "nframes": args.nframes}
-        if gamma_leaf != 1:
+        if leaf_damping != 1:
             variables["gamma_leaf"] = repr(gamma)
         return variables, (f"{args.preset}, F = {F:.4g} N/m, gamma_leaf = {gamma:.4g} kg/s, "
                            f"0..{args.time:g} s")
@@ -98,26 +99,27 @@ def run_case(args, sc, F_calib, gamma_leaf):
 
 def study(args):
     sc = scenes.ensure(args.preset, seed=args.seed, quiet=True)
-    cases = args.cases or list(itertools.product(args.F_calib, args.gamma_leaf))
+    cases = args.cases or list(itertools.product(args.F_calib, args.leaf_damping))
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
         folders = list(pool.map(lambda c: run_case(args, sc, *c), cases))
     rows = []
-    for (F_calib, gamma_leaf), folder in zip(cases, folders):
-        rows.append(dict(case=case_name(F_calib, gamma_leaf), preset=args.preset,
-                         F_calib=F_calib, gamma_leaf=gamma_leaf, waveform=args.waveform,
+    for (F_calib, leaf_damping), folder in zip(cases, folders):
+        rows.append(dict(case=case_name(F_calib, leaf_damping), preset=args.preset,
+                         F_calib=F_calib, leaf_damping=leaf_damping,
+                         gamma_leaf=sc.leaflet_damping(leaf_damping), waveform=args.waveform,
                          **figures(read_series(folder), args.period, sc.dx)))
     return rows
 
 
 def markdown(rows):
     yes = {True: "yes", False: "no"}
-    lines = ["| case | F_calib | gamma_leaf factor | t_end (s) | vmax (m/s) | vmax vs 0.04 | "
+    lines = ["| case | F_calib | leaflet damping factor | t_end (s) | vmax (m/s) | vmax vs 0.04 | "
              "valve 1 closed, 1st half (mm / dx) | valve 2 closed, 2nd half (mm / dx) | "
              "backflow | net flow per cycle (m^2) | all criteria |",
              "|" + "---|" * 11]
     for r in rows:
         lines.append(
-            f"| {r['case']} | {r['F_calib']:g} | {r['gamma_leaf']:g} | {r['t_end']:.3g} | "
+            f"| {r['case']} | {r['F_calib']:g} | {r['leaf_damping']:g} | {r['t_end']:.3g} | "
             f"{r['vmax']:.4f} | {100 * r['vmax_vs_paper']:+.0f}% ({yes[r['ok_vmax']]}) | "
             f"{r['gap1_closed_mm']:.2f} / {r['gap1_closed_dx']:.2f} ({yes[r['ok_valve1']]}) | "
             f"{r['gap2_closed_mm']:.2f} / {r['gap2_closed_dx']:.2f} ({yes[r['ok_valve2']]}) | "
@@ -152,13 +154,13 @@ def write(args, rows):
 
 
 def parse_case(text):
-    """'F_calib:gamma_leaf' -> (F_calib, gamma_leaf)."""
+    """'F_calib:leaf_damping' -> (F_calib, leaf_damping)."""
     try:
-        F_calib, gamma_leaf = (float(x) for x in text.split(":"))
+        F_calib, leaf_damping = (float(x) for x in text.split(":"))
     except ValueError:
-        raise SystemExit(f"bench.valve_force: --cases {text}: give F_calib:gamma_leaf pairs, "
+        raise SystemExit(f"bench.valve_force: --cases {text}: give F_calib:leaf_damping pairs, "
                          f"e.g. 0.2:1") from None
-    return F_calib, gamma_leaf
+    return F_calib, leaf_damping
 
 
 def parse_args(argv=None):
@@ -166,12 +168,13 @@ def parse_args(argv=None):
     ap.add_argument("--preset", default="small", choices=list(PRESETS))
     ap.add_argument("--F-calib", type=float, nargs="+", default=[0.2, 0.5, 1.0],
                     help="F over Table 1's F (scaled by dx)")
-    ap.add_argument("--gamma-leaf", type=float, nargs="+", default=[1.0],
-                    help="the leaflets' damping over the scene's (Table 1's per length)")
-    ap.add_argument("--cases", nargs="+", metavar="F:G",
-                    help="the cases as F_calib:gamma_leaf pairs, instead of every combination")
+    ap.add_argument("--leaf-damping", type=float, nargs="+", default=[1.0],
+                    help="factors on the scene's leaflet damping gamma_leaf (Table 1's per length)")
+    ap.add_argument("--cases", nargs="+", metavar="F:D",
+                    help="the cases as F_calib:leaf_damping pairs, instead of every combination")
     ap.add_argument("--waveform", default="smooth", choices=["smooth", "square"])
-    ap.add_argument("--period", type=float, default=3.0)
+    ap.add_argument("--period", type=float, default=None,
+                    help="contraction cycle (s; default: the scene's)")
     ap.add_argument("--time", type=float, default=None, help="run length (s); default period")
     ap.add_argument("--np", type=int, default=1, help="MPI ranks per run")
     ap.add_argument("--jobs", type=int, default=2, help="runs at once")
@@ -180,6 +183,7 @@ def parse_args(argv=None):
     ap.add_argument("--nframes", type=int, default=6)
     ap.add_argument("--out", default=os.path.join(ROOT, "results", "force"))
     a = ap.parse_args(argv)
+    a.period = a.period if a.period is not None else scene_default("period", a.preset)
     a.time = a.time if a.time is not None else a.period
     items, a.use = a.use or [], {}
     for item in items:
@@ -189,8 +193,8 @@ def parse_args(argv=None):
                              f"F0.2=results/convergence/small-full")
         a.use[name] = folder
     a.cases = [parse_case(c) for c in a.cases or []]
-    if min(a.F_calib + a.gamma_leaf + [x for c in a.cases for x in c]) <= 0:
-        raise SystemExit("bench.valve_force: --F-calib and --gamma-leaf must be positive")
+    if min(a.F_calib + a.leaf_damping + [x for c in a.cases for x in c]) <= 0:
+        raise SystemExit("bench.valve_force: --F-calib and --leaf-damping must be positive")
     return a
 
 

@@ -102,6 +102,17 @@ class Scene:
         """Table 1's contraction force per particle at this dx (N per metre)."""
         return self.derived["F_table1"]
 
+    def contraction_force(self, F_calib):
+        """The contraction force per wall particle at F_calib times Table 1's (N per metre,
+        the deck's -var F): the one rule of the calibration (doc/valve.md, "Calibration of
+        F"), of which the scene's own F_contract is the case F_calib = params["F_calib"]."""
+        return F_calib * self.value("F_table1")
+
+    def leaflet_damping(self, factor=1.0):
+        """The leaflets' fix viscous damping (kg/s, the deck's -var gamma_leaf) at `factor`
+        times the scene's, which keeps Table 1's damping per length."""
+        return factor * self.value("gamma_leaf")
+
     @property
     def leaflets(self):
         return self.meta["leaflets"]

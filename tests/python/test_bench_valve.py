@@ -2,6 +2,7 @@
 made-up input, their smoke runs, and the shipped defaults they mark."""
 import csv
 import os
+import re
 
 import numpy as np
 import pytest
@@ -229,7 +230,7 @@ def test_force_figures_on_a_made_up_cycle():
         vf.parse_args(["--use", "F0.2"])
     assert vf.parse_args(["--cases", "0.2:1", "1:0.05"]).cases == [(0.2, 1.0), (1.0, 0.05)]
     for bad in ("0.2", "a:b"):
-        with pytest.raises(SystemExit, match="F_calib:gamma_leaf pairs"):
+        with pytest.raises(SystemExit, match="F_calib:leaf_damping pairs"):
             vf.parse_args(["--cases", bad])
 
 
@@ -237,13 +238,13 @@ def test_force_smoke_run(plugin_built, tmp_path):
     """Two cases on tiny for a few steps (one with the leaflets' damping changed, which must
     reach the deck), the table and the figure; a second call reuses the finished runs."""
     from bench import valve_force as vf
-    args = ["--preset", "tiny", "--F-calib", "1", "--gamma-leaf", "1", "0.5", "--time", "0.005",
+    args = ["--preset", "tiny", "--F-calib", "1", "--leaf-damping", "1", "0.5", "--time", "0.005",
             "--jobs", "1", "--out", str(tmp_path)]
     vf.main(args)
     md = open(tmp_path / "force.md").read()
     assert "| F1 | 1 | 1 |" in md and "| F1-g0.5 | 1 | 0.5 |" in md
     run = open(tmp_path / "F1-g0.5" / "log.lammps").read()
-    assert "fix damp_l   leaflet  viscous 0.4" in run      # tiny's 0.8 kg/s, halved
+    assert re.search(r"fix damp_l\s+leaflet\s+viscous 0.4\n", run)  # tiny's 0.8 kg/s, halved
     assert os.path.getsize(tmp_path / "force.png") > 1000
     log = tmp_path / "F1" / "log.lammps"
     before = os.path.getmtime(log)

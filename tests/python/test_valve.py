@@ -129,3 +129,24 @@ def test_run_record_holds_every_time_step_limit(plugin_built, tiny_geometry, tin
     assert rec["dt_rule"] == rule
     stiffest = max(w, key=lambda k: float(w[k]))
     assert rec["dt_stiffest"] == stiffest
+
+
+def test_run_record_holds_every_physical_parameter(plugin_built, tiny_geometry, tiny_scene,
+                                                   tmp_path):
+    """valve_run.txt gives back every physical parameter a run was given, those the
+    benchmarks override included (force, period, waveform, the sticky strengths, the core,
+    c0, mu, the springs' K, the damping, the sub-steps): the analysis reads a run's
+    parameters there rather than assuming the deck's defaults (analysis.run_record)."""
+    from analysis.run_record import read_run_record, run_period
+    v = tiny_scene.value
+    given = dict(F=0.011, period=2.0, waveform="square", eps=1e-7, eps_wall=2e-8, core=0.2,
+                 c0=12.0, mu=0.004, Kb_leaf=0.9 * v("Kb_leaf"), Kb_flex=0.8 * v("Kb_flex"),
+                 gamma_leaf=0.5 * v("gamma_leaf"), gamma_flex=0.5 * v("gamma_flex"), respa=2)
+    run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=1e-4, out=tmp_path, **given))
+    rec = read_run_record(str(tmp_path))
+    for key, val in given.items():
+        assert rec[key] == (val if isinstance(val, str) else pytest.approx(val, rel=1e-5)), key
+    assert rec["damping_leaf"] == rec["damping_flex"] == "viscous"
+    assert run_period(rec) == 2.0
+    assert float(rec["dt"]) == pytest.approx(tiny_scene.step(respa=2, cfl=float(rec["cfl"]),
+                                                             c0=12.0)["dt"], rel=1e-12)
