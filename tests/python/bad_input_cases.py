@@ -363,6 +363,23 @@ CASES = [
          pre=RESTART_PRE, lines=restart_deck(
              "fix pulse wall dmp/contract 0.008 5e-4 section1 sec1 section2 sec2",
              "fix squeeze wall dmp/contract 0.008 5e-4 section1 sec1 section2 sec2")),
+    # --- bond_style dmp/spring ----------------------------------------------------------------
+    case("spring-coeff-count", "bond_coeff of dmp/spring with bond_style harmonic's 2 "
+         "coefficients (no gamma)",
+         "bond_coeff for dmp/spring needs 4 values 'T K r0 gamma', got 3",
+         add=["bond_style dmp/spring", "bond_coeff 1 1e5 1e-4"]),
+    case("spring-negative-K", "negative spring constant of dmp/spring",
+         "spring constant K = -1e5 must be >= 0",
+         add=["bond_style dmp/spring", "bond_coeff 1 -1e5 1e-4 0.1"]),
+    case("spring-negative-gamma", "negative dashpot of dmp/spring",
+         "dashpot gamma = -0.1 must be >= 0",
+         add=["bond_style dmp/spring", "bond_coeff 1 1e5 1e-4 -0.1"]),
+    case("spring-not-a-number", "a word for dmp/spring's dashpot",
+         "dashpot gamma = 'soft' is not a number",
+         add=["bond_style dmp/spring", "bond_coeff 1 1e5 1e-4 soft"]),
+    case("spring-no-ghost-velocities", "a dmp/spring dashpot without comm_modify vel yes",
+         "which reads the velocities of ghost atoms, and they are not communicated; add "
+         "'comm_modify vel yes'", add=["bond_style dmp/spring", "bond_coeff 1 1e5 1e-4 0.1"]),
 ]
 
 # inputs that look like mistakes and are not: each runs through
