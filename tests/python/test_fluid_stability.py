@@ -1,0 +1,76 @@
+"""bench.fluid_stability: the linear analysis of fix dmp/sph's density rules (the growth laws
+of each rule, the stable step's scaling with nu/(c0 h)) and a small periodic box whose
+measured growth rate agrees with it (about 8 s on one rank)."""
+import csv
+import math
+
+import numpy as np
+import pytest
+
+from bench import fluid_stability as fs
+
+
+def growth_per_step(tau, density):
+    """|g| - 1 of the undamped wave (no viscosity) at omega dt = tau."""
+    g = np.abs(np.linalg.eigvals(fs.step_matrices([tau], 0.0, density))).max()
+    return g - 1.0
+
+
+def test_growth_laws_of_the_density_rules():
+    # predict gains as (omega dt)^4 per step, halfstep as (omega dt)^2: halving the step
+    # divides them by 16 and 4; ab2 loses energy
+    p1, p2 = growth_per_step(0.1, "predict"), growth_per_step(0.2, "predict")
+    h1, h2 = growth_per_step(0.1, "halfstep"), growth_per_step(0.2, "halfstep")
+    assert p1 > 0 and 14 < p2 / p1 < 18
+    assert h1 > 0 and 3.5 < h2 / h1 < 4.5
+    assert h1 > 50 * p1
+    assert all(growth_per_step(t, "ab2") < 0 for t in (0.1, 0.3, 0.6))
+    with pytest.raises(ValueError, match="not predict, halfstep or ab2"):
+        fs.step_matrices([0.1], 0.0, "leapfrog")
+
+
+def test_stable_step_scales_with_the_viscosity():
+    # the viscosity's share per step against predict's (omega dt)^4: the stable cfl goes as
+    # (nu/(c0 h))^(1/3), so an 8 times coarser dx halves it; ab2's does not depend on it
+    modes = fs.lattice_modes(nk=31)
+    fine, coarse = (fs.stable_cfl(dx, "predict", modes=modes) for dx in (1e-4, 8e-4))
+    assert 1.9 < fine / coarse < 2.1
+    assert coarse < 0.1 < fine    # the valve's tiny preset grows at 0.1 h/c0, the paper's not
+    assert fs.stable_cfl(8e-4, "ab2", modes=modes) > 0.3
+    assert fs.predicted_rate(coarse * 0.95, 8e-4, "predict", modes)[0] == 0.0
+    assert fs.predicted_rate(coarse * 1.05, 8e-4, "predict", modes)[0] > 0.0
+
+
+def test_the_box_grows_as_the_analysis_says(plugin_built, tmp_path):
+    # halfstep at 0.1 h/c0 on the tiny preset's dx: ~490 1/s, fast enough for 0.02 s of a
+    # 12 x 12 box; predict at half the stable step decays
+    modes = fs.lattice_modes(box=12)
+    fast = fs.run_variant("box-halfstep", 8e-4, 0.1, 0.02, str(tmp_path), n=12)
+    theory = fs.predicted_rate(0.1, 8e-4, "halfstep", modes)[0]
+    assert theory > 300
+    assert abs(fast["sigma"] / theory - 1) < 0.25, (fast, theory)
+    slow = fs.run_variant("box", 8e-4, 0.025, 0.05, str(tmp_path), n=12)
+    assert slow["sigma"] < 0 and slow["amp_ratio"] < 1 and not slow["stopped"]
+
+
+def test_cli_table_and_csv(plugin_built, tmp_path, capsys):
+    path = tmp_path / "rows.csv"
+    assert fs.main(["--variants", "box-halfstep", "--cfl", "0.1", "--time", "0.01", "--n", "12",
+                    "--csv", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "FLUID_STABILITY variant=box-halfstep" in out
+    with open(path) as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == 1 and float(rows[0]["sigma"]) > 0
+    assert math.isfinite(float(rows[0]["sigma_theory"]))
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--variants", "box,nope"], "unknown nope"),
+    (["--cfl", "0.1,x"], "give numbers separated by commas"),
+    (["--n", "4"], "--n must be >= 8"),
+])
+def test_bad_arguments_are_named(argv, words, capsys):
+    with pytest.raises(SystemExit):
+        fs.main(argv)
+    assert words in capsys.readouterr().err
