@@ -15,23 +15,21 @@ target_include_directories(test_sph_kernel PRIVATE ${CMAKE_SOURCE_DIR}/src-plugi
 target_link_libraries(test_sph_kernel PRIVATE GTest::gtest_main)
 add_test(NAME sph_kernel COMMAND test_sph_kernel)
 
-add_executable(test_pair_dmp_sph test_pair_dmp_sph.cpp lammps_fixture.cpp
-  $<TARGET_OBJECTS:dmpvalve_styles>)
-target_link_libraries(test_pair_dmp_sph PRIVATE dmpvalve_styles ${LAMMPS_LIBRARY} GTest::gtest MPI::MPI_C)
-add_test(NAME pair_dmp_sph COMMAND test_pair_dmp_sph)
-# the error-message tests are death tests: each re-executes the binary
-# (threadsafe style, MPI may run threads) and so starts MPI once more,
-# which is where most of the ~15 s go
-set_tests_properties(pair_dmp_sph PROPERTIES
-  ENVIRONMENT "OMPI_MCA_plm=isolated;OMPI_MCA_btl_vader_single_copy_mechanism=none"
-  TIMEOUT 120)
-set_tests_properties(sph_kernel PROPERTIES TIMEOUT 30)
+# a test binary test_NAME from test_NAME.cpp that drives LAMMPS in-process with the styles
+# compiled in. The error-message tests are death tests: each re-executes the binary
+# (threadsafe style, MPI may run threads) and so starts MPI once more, which is where most of
+# a binary's time goes (~15 s for pair_dmp_sph, ~9 s for bond_dmp_spring)
+function(dmp_lammps_test name)
+  add_executable(test_${name} test_${name}.cpp lammps_fixture.cpp
+    $<TARGET_OBJECTS:dmpvalve_styles>)
+  target_link_libraries(test_${name} PRIVATE dmpvalve_styles ${LAMMPS_LIBRARY} GTest::gtest
+    MPI::MPI_C)
+  add_test(NAME ${name} COMMAND test_${name})
+  set_tests_properties(${name} PROPERTIES
+    ENVIRONMENT "OMPI_MCA_plm=isolated;OMPI_MCA_btl_vader_single_copy_mechanism=none"
+    TIMEOUT 120)
+endfunction()
 
-add_executable(test_bond_dmp_spring test_bond_dmp_spring.cpp lammps_fixture.cpp
-  $<TARGET_OBJECTS:dmpvalve_styles>)
-target_link_libraries(test_bond_dmp_spring PRIVATE dmpvalve_styles ${LAMMPS_LIBRARY} GTest::gtest MPI::MPI_C)
-add_test(NAME bond_dmp_spring COMMAND test_bond_dmp_spring)
-# death tests re-execute the binary, as pair_dmp_sph's
-set_tests_properties(bond_dmp_spring PROPERTIES
-  ENVIRONMENT "OMPI_MCA_plm=isolated;OMPI_MCA_btl_vader_single_copy_mechanism=none"
-  TIMEOUT 120)
+dmp_lammps_test(pair_dmp_sph)
+dmp_lammps_test(bond_dmp_spring)
+set_tests_properties(sph_kernel PROPERTIES TIMEOUT 30)

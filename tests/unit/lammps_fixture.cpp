@@ -9,6 +9,8 @@
 #include "input.h"
 #include "modify.h"
 
+#include <mpi.h>
+
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -151,6 +153,22 @@ void LammpsTest::TearDown()
 {
   inst.reset();
   lmp = nullptr;
+}
+
+/* ---------------------------------------------------------------------- */
+
+int run_all_tests(int argc, char **argv)
+{
+  MPI_Init(&argc, &argv);
+  ::testing::InitGoogleTest(&argc, argv);
+#ifdef GTEST_FLAG_SET
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+#else
+  ::testing::GTEST_FLAG(death_test_style) = "threadsafe";
+#endif
+  const int rc = RUN_ALL_TESTS();
+  MPI_Finalize();
+  return rc;
 }
 
 }    // namespace DMPTest

@@ -92,6 +92,20 @@ class LammpsTest : public ::testing::Test {
   void commands(const std::vector<std::string> &lines) { inst->commands(lines); }
 };
 
+// main() of a test binary that drives LAMMPS: MPI around the tests, death tests in the
+// "threadsafe" style (MPI may have started threads, so "fast", a fork without exec, is unsafe)
+int run_all_tests(int argc, char **argv);
+
 }    // namespace DMPTest
+
+// one statement for EXPECT_EXIT in a LammpsTest: route messages to stderr, then run lines;
+// the child must exit with code 1 and print a line that matches regex
+#define EXPECT_LAMMPS_ERROR(lines, regex) \
+  EXPECT_EXIT(                            \
+      {                                   \
+        inst->messages_to_stderr();       \
+        inst->commands_or_exit(lines);    \
+      },                                  \
+      ::testing::ExitedWithCode(1), regex)
 
 #endif

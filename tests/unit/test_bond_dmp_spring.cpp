@@ -16,7 +16,6 @@
 #include "update.h"
 
 #include <gtest/gtest.h>
-#include <mpi.h>
 
 #include <algorithm>
 #include <array>
@@ -389,14 +388,6 @@ class BondSpringDeathTest : public BondSpringTest {
   }
 };
 
-#define EXPECT_LAMMPS_ERROR(lines, regex) \
-  EXPECT_EXIT(                            \
-      {                                   \
-        inst->messages_to_stderr();       \
-        inst->commands_or_exit(lines);    \
-      },                                  \
-      ::testing::ExitedWithCode(1), regex)
-
 TEST_F(BondSpringDeathTest, NegativeCoefficients)
 {
   base();
@@ -461,14 +452,5 @@ TEST_F(BondSpringDeathTest, ValidInputRuns)
 
 int main(int argc, char **argv)
 {
-  MPI_Init(&argc, &argv);
-  ::testing::InitGoogleTest(&argc, argv);
-#ifdef GTEST_FLAG_SET
-  GTEST_FLAG_SET(death_test_style, "threadsafe");
-#else
-  ::testing::GTEST_FLAG(death_test_style) = "threadsafe";
-#endif
-  const int rc = RUN_ALL_TESTS();
-  MPI_Finalize();
-  return rc;
+  return DMPTest::run_all_tests(argc, argv);
 }

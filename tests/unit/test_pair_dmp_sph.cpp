@@ -17,7 +17,6 @@
 #include "update.h"
 
 #include <gtest/gtest.h>
-#include <mpi.h>
 
 #include <algorithm>
 #include <cmath>
@@ -552,15 +551,6 @@ class PairDeathTest : public LammpsTest {
   void set_rho() { command("set group all d_rho 1000"); }
 };
 
-// one statement for EXPECT_EXIT: route messages to stderr, then run lines
-#define EXPECT_LAMMPS_ERROR(lines, regex) \
-  EXPECT_EXIT(                            \
-      {                                   \
-        inst->messages_to_stderr();       \
-        inst->commands_or_exit(lines);    \
-      },                                  \
-      ::testing::ExitedWithCode(1), regex)
-
 TEST_F(PairDeathTest, PairStyleUnknownKeyword)
 {
   base();
@@ -750,15 +740,5 @@ TEST_F(PairDeathTest, ValidInputRuns)
 
 int main(int argc, char **argv)
 {
-  MPI_Init(&argc, &argv);
-  ::testing::InitGoogleTest(&argc, argv);
-  // MPI may have started threads; "fast" (fork without exec) would be unsafe
-#ifdef GTEST_FLAG_SET
-  GTEST_FLAG_SET(death_test_style, "threadsafe");
-#else
-  ::testing::GTEST_FLAG(death_test_style) = "threadsafe";
-#endif
-  const int rc = RUN_ALL_TESTS();
-  MPI_Finalize();
-  return rc;
+  return DMPTest::run_all_tests(argc, argv);
 }
