@@ -186,6 +186,33 @@ def test_same_run_on_1_2_4_ranks(body_deck, nve_reference, tmp_path, scheme, new
     assert pos < 1e-12 and vel < 1e-10, (scheme, newton, "against nve at DT", pos, vel)
 
 
+# the same body with the damped springs a sub-style of bond_style hybrid, the others harmonic
+HYBRID = ("""bond_style dmp/spring
+bond_coeff 1 {k1} {a} ${{g1}}
+bond_coeff 2 {k2} $(sqrt(2)*{a}) {g2}
+""", """bond_style hybrid dmp/spring harmonic
+bond_coeff 1 dmp/spring {k1} {a} ${{g1}}
+bond_coeff 2 harmonic {k2} $(sqrt(2)*{a})
+""")
+
+
+def test_hybrid_substyle_under_substeps(plugin_built, nve_reference, tmp_path):
+    """dmp/spring under bond_style hybrid (the undamped springs harmonic) with fix dmp/lsm's 4
+    sub-steps, on 1 and 2 ranks: fix dmp/lsm finds the dashpot inside the hybrid and sends the
+    ghosts' velocities, so both end where the plain style under fix nve at DT ends (within
+    the bounds of test_same_run_on_1_2_4_ranks; gamma = 0 is harmonic bit for bit)."""
+    with open(_body_deck(tmp_path)) as fh:
+        text = fh.read()
+    plain, hybrid = (h.format(a=A, k1=K1, k2=K2, g2=G2) for h in HYBRID)
+    assert text.count(plain) == 1
+    deck = _deck(tmp_path, "hybrid.in", text.replace(plain, hybrid))
+    ref = nve_reference[1]
+    for nprocs in (1, 2):
+        _, final = _run(deck, tmp_path / f"np{nprocs}", nprocs=nprocs, **SCHEMES["lsm"])
+        pos, vel = _difference(ref, final, ref[1])
+        assert pos < 1e-12 and vel < 1e-10, (nprocs, pos, vel)
+
+
 def _bond_coeffs(path):
     """The Bond Coeffs section of a data file: its header comment and {type: [K, r0, gamma]}."""
     lines = open(path).read().splitlines()
