@@ -153,7 +153,10 @@ double BondDMPSpring::parse_coeff(const char *value, const char *what, const cha
                "are 'T K r0 gamma' ({})",
                type, what, name, value, rule);
   const double x = utils::numeric(FLERR, value, false, lmp);
-  if (!std::isfinite(x) || x < 0.0)
+  if (!std::isfinite(x))
+    error->all(FLERR, "bond_coeff {} for dmp/spring: {} {} = {} is out of range ({})", type, what,
+               name, value, rule);
+  if (x < 0.0)
     error->all(FLERR, "bond_coeff {} for dmp/spring: {} {} = {} must be >= 0 ({})", type, what,
                name, value, rule);
   return x;
