@@ -19,7 +19,10 @@ its valve_thermo.txt, dumps and field speeds (analysis.field_speed):
 * the largest particle speed (thermo) and the largest field speed (cells of one size at
   every preset) of the cycle.
 
-Writes the rows as CSV (default RUN/valve_cycles.csv) and prints them as a markdown table.
+The per-frame quantities are kept in RUN/valve_frames.csv, so a run's series folder without
+its dumps (valve_thermo.txt, valve_run.txt, valve_frames.csv: bench/results) gives the same
+table. Writes the rows as CSV (default RUN/valve_cycles.csv) and prints them as a markdown
+table.
 """
 import argparse
 import os
@@ -29,13 +32,17 @@ import numpy as np
 
 from analysis.cli import write_rows
 from analysis.dumps import iter_frames
-from analysis.field_speed import CELL_DEFAULT, run_series as field_series
+from analysis.field_speed import CELL_DEFAULT, field_speed, valve_mask
 from analysis.run_record import read_run_record, run_scene
 from analysis.valve_plots import read_series
+from geometry.scene import ensure as ensure_scene
 
 # tips' surfaces within this many dx (centres within 1 + CLOSED dx): the valve is shut
 CLOSED = 0.5
 MM2 = 1e6
+SECTIONS = ("flex1", "flex2")
+# the per-frame series (field speed, sections' displacement) kept beside the run's series
+FRAMES = "valve_frames.csv"
 
 
 def closing_delay(t, q, gap, dx, lo, hi):
@@ -51,37 +58,73 @@ def closing_delay(t, q, gap, dx, lo, hi):
     return float(t[shut[0]] - t_rev) if shut.size else float("nan")
 
 
-def inward_displacements(out, scene, dt, times):
-    """({(section, time): mean |y0| - |y| (m) of its moving particles in the dump frame
-    nearest the time}, the largest distance (s) of such a frame from its time); y0 from
-    the first frame."""
-    flex = scene.types["flexible"]
-    frames = []
+def section_masks(scene, ids, typ):
+    """{section: mask of its moving particles} for atoms of the given IDs and types."""
+    flex = typ == scene.types["flexible"]
+    out = {}
+    for name in SECTIONS:
+        ranges = [scene.bodies[f"{name}_{side}"]["ids"] for side in ("up", "lo")]
+        out[name] = flex & np.any([(ids >= lo) & (ids <= hi) for lo, hi in ranges], axis=0)
+    return out
+
+
+def frame_rows(out, scene, dt, cell=CELL_DEFAULT, quiet=True):
+    """Per dump frame: time, the field and particle speeds in the valves
+    (analysis.field_speed) and each section's mean inward displacement |y0| - |y| from the
+    first frame (m)."""
+    fluid = np.array(scene.types_of("fluid"))
+    lay = scene.meta["layout"]
+    rows, y0 = [], None
     for header, a in iter_frames(os.path.join(out, "valve.dump")):
         order = np.argsort(a["id"])
-        frames.append((header.step * dt, a["id"][order].astype(int), a["y"][order],
-                       a["type"][order].astype(int)))
-    ftimes = np.array([f[0] for f in frames])
-    nearest = {t: int(np.argmin(np.abs(ftimes - t))) for t in times}
-    y0 = frames[0][2]
-    found = {}
-    for t, k in nearest.items():
-        _, ids, y, typ = frames[k]
-        for name in ("flex1", "flex2"):
-            sel = typ == flex
-            sel &= np.any([(ids >= scene.bodies[f"{name}_{side}"]["ids"][0]) &
-                           (ids <= scene.bodies[f"{name}_{side}"]["ids"][1])
-                           for side in ("up", "lo")], axis=0)
-            found[(name, t)] = float(np.mean(np.abs(y0[sel]) - np.abs(y[sel])))
-    return found, max(abs(ftimes[k] - t) for t, k in nearest.items())
+        a = {k: v[order] for k, v in a.items()}
+        ids, typ = a["id"].astype(int), a["type"].astype(int)
+        if y0 is None:
+            y0, masks = a["y"].copy(), section_masks(scene, ids, typ)
+        sel = np.isin(typ, fluid) & valve_mask(a["x"], a["y"], lay)
+        fs, ps, n = field_speed(a["x"], a["y"], a["vx"], a["vy"], cell, scene.dx, sel)
+        row = {"time": header.step * dt, "field_speed": fs, "particle_speed": ps, "cells": n}
+        for name, m in masks.items():
+            row[f"{name}_inward"] = float(np.mean(np.abs(y0[m]) - np.abs(a["y"][m])))
+        rows.append(row)
+        if not quiet:
+            print(f"[valve_cycles] {out}: t = {row['time']:.3f} s", file=sys.stderr, flush=True)
+    return rows
+
+
+def read_frames_csv(path):
+    data = np.genfromtxt(path, delimiter=",", names=True)
+    return {k: np.atleast_1d(data[k]) for k in data.dtype.names}
+
+
+def frames(out, scene, dt, cell=CELL_DEFAULT, quiet=True):
+    """The per-frame series as {column: array}: from the run's dumps (and saved to
+    OUT/valve_frames.csv beside them), or from that file where the dumps are gone (a
+    committed series: bench/results)."""
+    saved = os.path.join(out, FRAMES)
+    if not os.path.isfile(os.path.join(out, "valve.dump")):
+        if not os.path.isfile(saved):
+            raise ValueError(f"{out}: neither valve.dump nor {FRAMES}")
+        return read_frames_csv(saved)
+    write_rows(saved, frame_rows(out, scene, dt, cell, quiet))
+    return read_frames_csv(saved)
+
+
+def run_scene_or_default(rec, out):
+    """The run's scene folder, or the default one of its preset and seed (regenerated where
+    missing: a committed series whose run folder is gone)."""
+    scene = run_scene(rec)
+    if scene is None:
+        if "preset" not in rec:
+            raise ValueError(f"{out}: no run record (valve_run.txt)")
+        scene = ensure_scene(rec["preset"], seed=int(rec.get("seed", 1)), quiet=True)
+    return scene
 
 
 def cycles(out, cell=CELL_DEFAULT, quiet=True):
     """The rows of one run, one per complete cycle."""
     rec = read_run_record(out)
-    scene = run_scene(rec)
-    if scene is None or "period" not in rec:
-        raise ValueError(f"{out}: no run record naming an existing scene folder")
+    scene = run_scene_or_default(rec, out)
     s = read_series(out)
     if "Q1" not in s:
         raise ValueError(f"{out}/valve_thermo.txt has no Q1, Q2 columns (a run of an older "
@@ -90,14 +133,16 @@ def cycles(out, cell=CELL_DEFAULT, quiet=True):
     t, q = s["time"], s["Q"]
     w = np.gradient(t)
     ncyc = int((t[-1] + 0.02 * T) // T)      # the last row lands a few steps before the end
-    fs = field_series(out, cell, quiet)
-    ft = np.array([r["time"] for r in fs])
-    fv = np.array([r["field_speed"] for r in fs])
-    ends = [k * T + f * T for k in range(ncyc) for f in (0.5, 1.0)]
-    walls, miss = inward_displacements(out, scene, dt, ends)
-    if miss > 0.05 * T:
-        print(f"analysis.valve_cycles: {out}: the frames lie up to {miss:.3g} s from the "
-              f"halves' ends; dump more frames (-var nframes)", file=sys.stderr)
+    fr = frames(out, scene, dt, cell, quiet)
+    ft = fr["time"]
+
+    def inward(name, when):
+        k = int(np.argmin(np.abs(ft - when)))
+        if abs(ft[k] - when) > 0.05 * T:
+            print(f"analysis.valve_cycles: {out}: the frame nearest t = {when:g} s is at "
+                  f"{ft[k]:g} s; dump more frames (-var nframes)", file=sys.stderr)
+        return fr[f"{name}_inward"][k] * 1e3
+
     rows = []
     for k in range(ncyc):
         a, m, b = k * T, (k + 0.5) * T, (k + 1) * T
@@ -113,10 +158,10 @@ def cycles(out, cell=CELL_DEFAULT, quiet=True):
             gap1_mm=g1 * 1e3, gap1_dx=g1 / dx, gap2_mm=g2 * 1e3, gap2_dx=g2 / dx,
             close1_s=closing_delay(t, s["Q1"], s["gap1"], dx, a, m),
             close2_s=closing_delay(t, s["Q2"], s["gap2"], dx, m, b),
-            flex1_in_half1_mm=walls[("flex1", m)] * 1e3, flex1_in_half2_mm=walls[("flex1", b)] * 1e3,
-            flex2_in_half1_mm=walls[("flex2", m)] * 1e3, flex2_in_half2_mm=walls[("flex2", b)] * 1e3,
+            flex1_in_half1_mm=inward("flex1", m), flex1_in_half2_mm=inward("flex1", b),
+            flex2_in_half1_mm=inward("flex2", m), flex2_in_half2_mm=inward("flex2", b),
             vmax=float(s["vmax"][cyc].max()),
-            field_speed=float(fv[fc].max()) if fc.any() else float("nan")))
+            field_speed=float(fr["field_speed"][fc].max()) if fc.any() else float("nan")))
     return rows
 
 
