@@ -82,3 +82,20 @@ def test_a_folder_without_frames_is_refused(tmp_path, tiny):
     (tmp_path / vc.FRAMES).unlink()
     with pytest.raises(ValueError, match="neither valve.dump nor"):
         vc.cycles(str(tmp_path))
+
+
+def test_the_damping_study_redoes_its_table_from_saved_series(tmp_path, tiny):
+    from bench import valve_damping as vd
+    run, save = tmp_path / "run", tmp_path / "save"
+    run.mkdir()
+    made_up_run(run, tiny)
+    with open(run / "valve_run.txt", "a") as fh:
+        fh.write("geom /some/checkout/build/valve/tiny-s1\n")
+    vd.save_case(str(run), str(save / "mixed"))
+    assert "geom build/valve/tiny-s1\n" in (save / "mixed" / "valve_run.txt").read_text()
+    md = vd.table(vd.parse_args(["--preset", "tiny", "--cases", "mixed", "--from-saved",
+                                 "--save", str(save)]))
+    assert md.count("| mixed |") == 2
+    assert (save / "cycles.csv").read_text().count("\n") == 3
+    with pytest.raises(SystemExit):
+        vd.parse_args(["--cases", "mixed", "--F-calib", "bond=0.3"])
