@@ -26,7 +26,6 @@ paper-equivalent eps. ``--eps-scale none`` passes eps as it is.
 last row of its valve_thermo.txt) and an estimated time left from the rates measured so far.
 """
 import argparse
-import json
 import os
 import shutil
 import sys
@@ -35,7 +34,9 @@ import time
 from analysis import valve_plots
 from dmpvalve.paths import ROOT, VALVE_DECK
 from dmpvalve import lmp
+from analysis import run_check
 from analysis.cli import positive, var_option
+from analysis.valve_job import read_json, write_json_atomic
 from analysis.run_record import scene_default
 from geometry import scene as scenes
 from geometry.params import GeometryError
@@ -115,6 +116,7 @@ class Run:
         if self.eps_wall_run is not None:
             variables["eps_wall"] = repr(self.eps_wall_run)
         variables.update(dict(args.var))    # the last --var of a name wins
+        self.variables = variables
         self.cmd = lmp.command(self.deck, variables, nprocs=args.np, lmp=args.lmp,
                                log=self.log, screen="none", mpirun=args.mpirun)
 
@@ -127,8 +129,11 @@ class Run:
         path = self.done_file()
         if not os.path.isfile(path):
             return False
-        with open(path) as fh:
-            done = json.load(fh)
+        try:
+            done = read_json(path)
+        except ValueError as exc:
+            raise SweepError(f"{path} is unreadable ({exc}): remove it to run eps={self.eps:g} "
+                             "again (its folder is then cleared)") from None
         if done.get("params") != self.params:
             raise SweepError(
                 f"{self.folder} holds a finished run with other parameters "
@@ -151,11 +156,22 @@ class Run:
             return 0.0
 
     # --- running ---------------------------------------------------------------------
+    def clear(self):
+        """Removes what an earlier, unfinished attempt left (a run without done.json), the
+        sweep's own marks (command.txt, the deck's copy) last: a kill part-way leaves files
+        of that one attempt, still marked as the sweep's, and the next attempt writes into an
+        empty folder, so that no folder holds two attempts' files."""
+        if not os.path.isdir(self.folder):
+            return
+        names = sorted(os.listdir(self.folder), key=lambda n: n in ("command.txt", "valve.in"))
+        for name in names:
+            path = os.path.join(self.folder, name)
+            if os.path.isfile(path) or os.path.islink(path):
+                os.remove(path)
+
     def start(self):
+        self.clear()
         os.makedirs(self.folder, exist_ok=True)
-        for stale in ("failed.json", "valve_thermo.txt"):
-            if os.path.exists(os.path.join(self.folder, stale)):
-                os.remove(os.path.join(self.folder, stale))
         shutil.copyfile(VALVE_DECK, self.deck)
         with open(os.path.join(self.folder, "command.txt"), "w") as fh:
             fh.write(" ".join(self.cmd) + "\n")
@@ -170,16 +186,22 @@ class Run:
         self.wall = time.time() - self.t_start
         err = self.proc.stderr.read() if self.proc.stderr else ""
         summary = self.summary_line()
-        if rc != 0 or summary is None:
-            with open(os.path.join(self.folder, "failed.json"), "w") as fh:
-                json.dump({"rc": rc, "command": self.cmd, "stderr": err[-4000:],
-                           "log_tail": lmp.log_tail(self.log)}, fh, indent=1)
+        problems = self.gaps(summary) if rc == 0 and summary is not None else []
+        if rc != 0 or summary is None or problems:
+            write_json_atomic(os.path.join(self.folder, "failed.json"),
+                              {"rc": rc, "command": self.cmd, "stderr": err[-4000:],
+                               "problems": problems, "log_tail": lmp.log_tail(self.log)})
             return False
         self.analyse(summary)
-        with open(self.done_file(), "w") as fh:
-            json.dump({"params": self.params, "wall_s": self.wall, "summary": summary,
-                       "command": self.cmd}, fh, indent=1)
+        # the one write that makes the run finished: after the check and the analysis
+        write_json_atomic(self.done_file(), {"params": self.params, "wall_s": self.wall,
+                                             "summary": summary, "command": self.cmd})
         return True
+
+    def gaps(self, summary):
+        """What run_check finds wrong with the run's rows and frames ([] when whole)."""
+        return run_check.check(self.folder, int(summary["steps"]), float(summary["dt"]),
+                               self.variables, self.deck)
 
     def summary_line(self):
         """The deck's last line 'VALVE key=value ...' as a dict, None when missing."""
@@ -284,16 +306,18 @@ def write_index(args, runs, geom, wall_total=None):
     path = os.path.join(args.out, "sweep.json")
     old = {}
     if os.path.isfile(path):
-        with open(path) as fh:
-            old = json.load(fh)
+        try:
+            old = read_json(path)
+        except ValueError as exc:
+            raise SweepError(f"{path} is unreadable ({exc}): remove it (the sweep writes it "
+                             "again; only the wall time it summed is lost)") from None
     index = {"preset": args.preset, "seed": args.seed, "time": args.time,
              "period": args.period, "eps_scale": args.eps_scale, "np": args.np,
              "jobs": args.jobs, "geom": geom, "vars": dict(args.var),
              "runs": [{"eps": r.eps, "eps_run": r.eps_run,
                        "folder": os.path.relpath(r.folder, args.out)} for r in runs],
              "wall_total_s": old.get("wall_total_s", 0.0) + (wall_total or 0.0)}
-    with open(path, "w") as fh:
-        json.dump(index, fh, indent=1)
+    write_json_atomic(path, index)
 
 
 def parse_args(argv):

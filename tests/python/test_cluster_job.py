@@ -11,7 +11,7 @@ import time
 
 import pytest
 
-from analysis import valve_job
+from analysis import run_check, valve_job
 from conftest import LMP, PLUGIN, ROOT, mpi_env
 
 TIME, PIECE = 0.006, 0.0015          # tiny preset: 4 pieces of about 110 steps
@@ -19,18 +19,19 @@ VARS = ["preset=tiny", "nframes=40", "nrows=40", "dumpfmt=%.17g"]
 OUTPUTS = ("valve.dump", "valve_sph.dump", "valve_thermo.txt")
 
 
-def job_cmd(out, *extra):
-    cmd = [sys.executable, "-m", "analysis.valve_job", "--out", str(out), "--time", str(TIME),
-           "--piece", str(PIECE), "--lmp", LMP, "--no-analysis", "--quiet",
+def job_cmd(out, *extra, time=TIME, piece=PIECE, variables=VARS):
+    cmd = [sys.executable, "-m", "analysis.valve_job", "--out", str(out), "--time", str(time),
+           "--piece", str(piece), "--lmp", LMP, "--no-analysis", "--quiet",
            "--var", f"dmp_plugin={PLUGIN}"]
-    for v in VARS:
+    for v in variables:
         cmd += ["--var", v]
     return cmd + list(extra)
 
 
-def run_job(out, *extra, check=True):
-    res = subprocess.run(job_cmd(out, *extra), cwd=ROOT, env=mpi_env(), capture_output=True,
-                         text=True, timeout=600)
+def run_job(out, *extra, check=True, **how):
+    """valve_job to the end (`how`: job_cmd's time, piece and variables)."""
+    res = subprocess.run(job_cmd(out, *extra, **how), cwd=ROOT, env=mpi_env(),
+                         capture_output=True, text=True, timeout=600)
     if check and res.returncode != 0:
         raise AssertionError(f"valve_job failed ({res.returncode}):\n{res.stdout}\n{res.stderr}")
     return res
@@ -182,16 +183,44 @@ def test_foreign_outputs_are_refused(plugin_built, tmp_path):
     assert res.returncode == 1 and "valve_job did not write" in res.stderr
 
 
-def test_truncation_cuts_at_the_step(tmp_path):
+FRAME = "ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS pp ff pp\n0 1\n0 1\n" \
+    "0 1\nITEM: ATOMS id\n1\n"
+
+
+@pytest.mark.parametrize("steps, problem", [
+    ((0, 10, 20, 25), None),
+    ((0, 20, 25), "the frames jump from step 0 to 20; the frame of step 10 is missing"),
+    ((0, 10, 10, 20, 25), "the frame of step 10 again"),
+    ((0, 10, 20), "ends at the frame of step 20; the frames up to step 25 are missing"),
+    ((0, 10, 20, 25, 30), "a frame of step 30 past the run's last, step 25"),
+])
+def test_frame_check_names_the_gap(tmp_path, steps, problem):
+    """run_check.check_frames on made-up dumps: frames every 10 steps and the last, 25."""
     dump = tmp_path / "d.dump"
-    frame = "ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n1\nITEM: ATOMS id\n1\n"
-    dump.write_text("".join(frame.format(s) for s in (0, 10, 20, 30)) + "ITEM: TIMESTEP\n4")
-    assert valve_job.truncate_dump(str(dump), 20) == 2
-    assert dump.read_text() == "".join(frame.format(s) for s in (0, 10, 20))
+    dump.write_text("".join(FRAME.format(s) for s in steps))
+    found = run_check.check_frames(str(dump), 25, 10)
+    assert (found is None) if problem is None else (problem in found and str(dump) in found)
+
+
+def test_frame_check_finds_a_torn_frame(tmp_path):
+    dump = tmp_path / "d.dump"
+    dump.write_text(FRAME.format(0) + FRAME.format(10)[:-3])
+    assert "the frame of step 10 is torn" in run_check.check_frames(str(dump), 10, 10)
+
+
+@pytest.mark.parametrize("times, problem", [
+    ((0, 0.001, 0.002), None),
+    ((0, 0.002), "the rows jump to t = 0.002 s; the rows from t = 0.001 s (step 10)"),
+    ((0, 0.001, 0.001, 0.002), "a row at t = 0.001 s again"),
+    ((0, 0.001), "the rows up to t = 0.002 s (step 25) are missing"),
+])
+def test_row_check_names_the_gap(tmp_path, times, problem):
+    """run_check.check_rows on made-up series: a row every 10 steps of 1e-4 s to step 25,
+    each piece's title line between."""
     series = tmp_path / "s.txt"
-    series.write_text("# time Q\n0 1\n0.001 2\n0.002 3\n# time Q\n0.00300001 4\n")
-    assert valve_job.truncate_series(str(series), 0.002) == 2
-    assert series.read_text() == "# time Q\n0 1\n0.001 2\n0.002 3\n"
+    series.write_text("".join(f"# time Q\n{t:.6g} 1\n" for t in times))
+    found = run_check.check_rows(str(series), 25, 10, 1e-4)
+    assert (found is None) if problem is None else (problem in found and str(series) in found)
 
 
 def _fake_slurm(bindir, left):
