@@ -11,7 +11,9 @@ layers of stationary wall particles (noslip mirror or plain), with fix dmp/sph's
 rule (predict, halfstep), the core, or sticky particles (dmp/lj42, the valve's 10%).
 Every run is one LAMMPS process on one rank. A variant's growth rate sigma (1/s) is the
 slope of ln sqrt(KE) over the second half of the run (or up to where the fix's check
-stopped it); sigma > 0 grows, with e-folding time 1/sigma.
+stopped it, or to where its density deviation first passes 1%, the end of the linear
+growth); sigma > 0 grows, with e-folding time 1/sigma. 'k dx' is the wavenumber of the
+strongest wave of the box's density at the end.
 
 The theory (doc/fix_dmp_sph.md, "Acoustic stability"): the scheme as the fix integrates
 it, linearised about the fluid at rest on its lattice, one plane wave at a time (the
@@ -40,9 +42,6 @@ FLUID = {"hfac": 2.5, "c0": 10.0, "mu": 0.0035, "rho0": 1056.0}
 VARIANTS = {
     "box": {},
     "box-halfstep": {"density": "halfstep"},
-    # fix dmp/sph's Adams-Bashforth density predictor (branch stab's plugin)
-    "box-ab2": {"density": "ab2"},
-    "channel-ab2": {"geometry": "channel", "noslip": "mirror", "density": "ab2"},
     "box-core": {"core": "0.1"},
     "box-sticky": {"sticky": 0.1},
     "channel-mirror": {"geometry": "channel", "noslip": "mirror"},
@@ -229,13 +228,23 @@ def thermo_rows(text):
     return np.array([r for r in rows if len(r) == 3 and all(map(math.isfinite, r))])
 
 
+# a density deviation beyond this is no longer the linear growth the rate measures
+SATURATED = 0.01
+
+
 def growth(series):
     """(sigma 1/s, amplitude end / start, largest density deviation) of a thermo series:
-    sigma is the least-squares slope of ln sqrt(KE) over its second half."""
+    sigma is the least-squares slope of ln sqrt(KE) over the second half of the run, or of
+    its part before the density deviation first passes SATURATED (unless it does so in the
+    run's first 5%)."""
     t, ke, dev = series[:, 0], series[:, 1], series[:, 2]
-    half = slice(len(t) // 2, None)
+    over = np.nonzero(dev > SATURATED)[0]
+    t_end = t[over[0]] if len(over) else t[-1]
+    if t_end < 0.05 * t[-1]:    # there from the start (the sticky particles' own clusters)
+        t_end = t[-1]
+    window = (t >= 0.5 * t_end) & (t <= t_end)
     amp = 0.5 * np.log(np.maximum(ke, 1e-300))
-    slope = np.polyfit(t[half], amp[half], 1)[0] if len(t[half]) > 2 else float("nan")
+    slope = (np.polyfit(t[window], amp[window], 1)[0] if window.sum() > 2 else float("nan"))
     return slope, math.exp(amp[-1] - amp[0]), float(dev.max())
 
 
