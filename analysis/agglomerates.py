@@ -83,7 +83,8 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from analysis import dumps
+from analysis import checks, dumps
+from analysis.cli import run_main
 from analysis.dumps import Header
 from geometry.scene import load as load_scene
 
@@ -431,6 +432,10 @@ def parse_args(argv):
     ap.add_argument("--scene", "--json", dest="scene",
                     help="the valve scene (its folder or valve.json; geometry.scene.load): "
                          "r*, the sticky type and the near-leaflet polygons")
+    ap.add_argument("--no-scene-check", action="store_true",
+                    help="take r*, the sticky type and the regions from --scene for a dump "
+                         "that is not one of its runs (a hand-made dump): without it, a dump "
+                         "whose atoms are not the scene's (count, types, box) is refused")
     ap.add_argument("--cutoff", type=float,
                     help="cluster cutoff in metres (default sqrt(10/3) r*)")
     ap.add_argument("--rstar", type=float,
@@ -455,7 +460,16 @@ def parse_args(argv):
 
 def main(argv=None):
     args = parse_args(argv)
-    scene = load_scene(args.scene) if args.scene else None
+    scene = None
+    if args.scene:
+        json_file = os.path.isfile(args.scene) and args.scene.endswith(".json")
+        folder = os.path.dirname(os.path.abspath(args.scene)) if json_file else args.scene
+        checks.folder_kind(folder, "scene")
+        scene = load_scene(args.scene)
+    if scene is not None and not args.no_scene_check:
+        checks.dump_fits_scene(args.dump, scene)
+    else:
+        checks.first_frame(args.dump)
     rstar = args.rstar or (scene.rstar if scene else RSTAR_DEFAULT)
     cutoff = args.cutoff or default_cutoff(rstar)
     polygons = scene.near_leaflet if scene else None
@@ -486,4 +500,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_main(main, "analysis.agglomerates"))

@@ -16,9 +16,9 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from analysis.agglomerates import box_coords
-from analysis.cli import write_rows
+from analysis.checks import run_inputs
+from analysis.cli import run_main, write_rows
 from analysis.dumps import iter_frames
-from analysis.run_record import read_run_record, run_scene
 
 
 def frame_pairs(atoms, bounds, dx, fluid_types, solid_types, below, reach):
@@ -47,9 +47,7 @@ def frame_pairs(atoms, bounds, dx, fluid_types, solid_types, below, reach):
 
 def run_pairs(out, below=0.1, every=1):
     """[(step, numbers)] for every `every`-th frame of the run in OUT (and its last)."""
-    scene = run_scene(read_run_record(out))
-    if scene is None:
-        raise SystemExit(f"fluid_pairs: {out}/valve_run.txt names no scene folder that exists")
+    _, scene = run_inputs(out)
     # where the fluid-solid 12-6 repulsion ends, in dx: its cutoff 2^(1/6) r*
     reach = 2.0 ** (1.0 / 6.0) * scene.value("rstar_fsi") / scene.dx
     rows, last = [], None
@@ -89,4 +87,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_main(main, "analysis.fluid_pairs"))

@@ -27,9 +27,10 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from analysis import agglomerates
-from analysis.cli import write_rows
+from analysis.checks import run_inputs
+from analysis.cli import UserError, run_main, write_rows
 from analysis.dumps import iter_frames
-from analysis.run_record import read_run_record, run_period, run_scene
+from analysis.run_record import run_period
 
 ON_LEAFLET = 1.25     # r*: a sticky particle this close to a leaflet particle is on it
 
@@ -78,10 +79,7 @@ def stays(member, dt):
 
 def run_measures(out, window="last-cycle"):
     """(rows per frame, summary over the window) of the valve run in OUT."""
-    rec = read_run_record(out)
-    scene = run_scene(rec)
-    if scene is None:
-        raise SystemExit(f"leaflet_accumulation: {out}/valve_run.txt names no scene folder")
+    rec, scene = run_inputs(out)
     dt, period = float(rec["dt"]), run_period(rec, scene)
     rows, near_m, on_m, ref_ids = [], [], [], None
     for h, a in iter_frames(f"{out}/valve.dump"):
@@ -90,13 +88,11 @@ def run_measures(out, window="last-cycle"):
         if ref_ids is None:
             ref_ids = ids[order]
         elif not np.array_equal(ref_ids, ids[order]):
-            raise SystemExit(f"leaflet_accumulation: the sticky particles of {out} change "
-                             f"between frames (step {h.step})")
+            raise UserError(f"the sticky particles of {out}/valve.dump change between "
+                            f"frames (step {h.step}): not the frames of one run")
         rows.append({"time": h.step * dt, **m})
         near_m.append(near[order])
         on_m.append(on[order])
-    if not rows:
-        raise SystemExit(f"leaflet_accumulation: {out}/valve.dump has no frames")
     t = np.array([r["time"] for r in rows])
     keep = t >= t[-1] - period - 1e-9 * period if window == "last-cycle" else np.ones(len(t), bool)
     frame_dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
@@ -136,4 +132,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_main(main, "analysis.leaflet_accumulation"))

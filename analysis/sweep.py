@@ -245,6 +245,32 @@ def progress_line(runs, pending, running, t0):
             f" | elapsed {hms(time.time() - t0)} | left {left}")
 
 
+def check_folders(args):
+    """Refuses, before any run, a sweep whose runs would write over outputs they did not
+    write: two eps that share a folder name (eps_label keeps 3 digits), an --out that is a
+    folder of another kind (a run's or a scene's), and a run folder holding outputs of a run
+    no sweep started (a valve_run.txt without the sweep's command.txt)."""
+    for marker, what in (("valve_run.txt", "a valve run folder"), ("valve.json", "a scene folder")):
+        if os.path.isfile(os.path.join(args.out, marker)):
+            raise SweepError(f"--out {args.out} is {what} (its {marker}), not a sweep folder; "
+                             f"give a folder of its own for the sweep")
+    by_label = {}
+    for e in args.eps:
+        by_label.setdefault(eps_label(e), []).append(e)
+    for label, same in by_label.items():
+        if len(same) > 1:
+            raise SweepError(f"--eps {' and '.join(f'{e:g}' for e in same)} would share the run "
+                             f"folder {os.path.join(args.out, label)} (folder names keep 3 "
+                             f"digits of eps): give eps values that differ in those")
+    for label in by_label:
+        folder = os.path.join(args.out, label)
+        if os.path.isfile(os.path.join(folder, "valve_run.txt")) and \
+                not os.path.isfile(os.path.join(folder, "command.txt")):
+            raise SweepError(f"{folder} holds the outputs of a run this sweep did not start "
+                             f"(a valve_run.txt, no command.txt): move it away or give another "
+                             f"--out; the sweep does not write over them")
+
+
 def run_sweep(args):
     geom = args.geom or scenes.scene_folder(args.preset, args.seed)
     # generated once before any run starts (parallel runs would race for it)
@@ -372,6 +398,7 @@ def parse_args(argv):
 def main(argv=None):
     args = parse_args(argv)
     try:
+        check_folders(args)
         return run_sweep(args)
     except SweepError as e:
         print(f"analysis.sweep: {e}", file=sys.stderr)

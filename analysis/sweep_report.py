@@ -39,7 +39,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy import stats  # noqa: E402
 
-from analysis import agglomerates, valve_plots  # noqa: E402
+from analysis import agglomerates, checks, valve_plots  # noqa: E402
+from analysis.cli import UserError, run_main  # noqa: E402
 from analysis.dumps import read_frames  # noqa: E402
 from geometry.scene import load as load_scene  # noqa: E402
 
@@ -53,6 +54,7 @@ def read_csv(path):
 
 
 def load(out):
+    checks.folder_kind(out, "sweep")
     with open(os.path.join(out, "sweep.json")) as fh:
         index = json.load(fh)
     runs = []
@@ -67,8 +69,8 @@ def load(out):
                          agg=read_csv(os.path.join(folder, "valve_agglomerates.csv")),
                          series=valve_plots.read_series(folder)))
     if not runs:
-        raise SystemExit(f"analysis.sweep_report: no finished run in {out} (no done.json); "
-                         f"run python3 -m analysis.sweep --out {out} first")
+        raise UserError(f"no finished run in {out} (no done.json); run python3 -m "
+                        f"analysis.sweep --out {out} first")
     return index, runs
 
 
@@ -361,6 +363,9 @@ def main(argv=None):
     a = ap.parse_args(argv)
     index, runs = load(a.out)
     t_report = a.t_report or index["time"] * PAPER["t_report"] / PAPER["t_total"]
+    for r in runs:
+        checks.within_run(t_report, r["agg"]["time"], "--t-report" if a.t_report else
+                          "t_report", os.path.join(r["folder"], "valve_agglomerates.csv"))
     res = analyse_sweep(runs, t_report, a.tol)
     pick = runs[-1] if a.fig_eps is None else min(runs, key=lambda r: abs(math.log(r["eps"] / a.fig_eps)))
     scene = load_scene(index["geom"])
@@ -376,4 +381,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_main(main, "analysis.sweep_report"))

@@ -5,10 +5,12 @@ prints the summary line of each resolution found in OUTDIR.
 """
 import argparse
 import os
+import sys
 
 import numpy as np
 
 from analysis import flows
+from analysis.cli import run_main
 from analysis.dumps import read_dump, read_frames
 
 TSTARS = (0.05, 0.1, 0.5)
@@ -187,4 +189,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_main(main, "analysis.validate"))

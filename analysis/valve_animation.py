@@ -28,8 +28,9 @@ from matplotlib import animation  # noqa: E402
 from matplotlib.colors import BoundaryNorm  # noqa: E402
 
 from analysis import agglomerates  # noqa: E402
+from analysis.checks import run_inputs  # noqa: E402
+from analysis.cli import run_main  # noqa: E402
 from analysis.dumps import read_frames  # noqa: E402
-from analysis.run_record import read_run_record, run_scene  # noqa: E402
 
 SIZE_BOUNDS = [0.5, 1.5, 2.5, 4.5, 8.5, 16.5, 1e9]    # agglomerate size classes: 1, 2, 3-4, ...
 SIZE_LABELS = ["1", "2", "3-4", "5-8", "9-16", ">16"]
@@ -139,12 +140,7 @@ def main(argv=None):
     a = ap.parse_args(argv)
     if a.fps <= 0 or a.dpi <= 0 or a.max_frames < 1:
         ap.error("--fps and --dpi must be > 0 and --max-frames >= 1")
-    rec = read_run_record(a.out)
-    scene = run_scene(rec)
-    if scene is None:
-        print(f"valve_animation: {a.out}/valve_run.txt names no readable scene (geom): "
-              "the animation needs its types; rerun the deck with this checkout", file=sys.stderr)
-        return 2
+    rec, scene = run_inputs(a.out)   # the animation needs the scene's types
     path = animate(a.out, a.gif, a.fps, a.dpi, a.max_frames, scene,
                    float(rec["dt"]) if "dt" in rec else None, a.quiet)
     print(f"valve_animation: wrote {path} ({os.path.getsize(path) / 1e6:.2f} MB)")
@@ -152,4 +148,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    sys.exit(run_main(main, "analysis.valve_animation"))

@@ -16,6 +16,7 @@ period (without a record: the scene generator's, geometry/params.py).
 import argparse
 import csv
 import os
+import sys
 
 import matplotlib
 
@@ -23,6 +24,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from analysis import checks  # noqa: E402
+from analysis.cli import UserError, positive, run_main  # noqa: E402
 from analysis.dumps import read_frames  # noqa: E402
 from analysis.run_record import read_run_record, run_period, run_scene  # noqa: E402
 
@@ -36,7 +39,15 @@ def read_series(out):
     with open(path) as fh:
         first = fh.readline()
     names = first[1:].split() if first.startswith("#") else COLUMNS
-    data = np.loadtxt(path, ndmin=2)
+    checks.nonempty_file(path, "the run's series, written by inputs/valve.in")
+    with open(path) as fh:
+        if not any(line.strip() and not line.startswith("#") for line in fh):
+            raise UserError(f"{path} has no rows (its title line only): the run stopped "
+                            f"before its first row; see the run's log")
+    try:
+        data = np.loadtxt(path, ndmin=2)
+    except ValueError as exc:
+        raise UserError(f"{path}: not a table of numbers ({exc})") from None
     return {name: data[:, k] for k, name in enumerate(names[:data.shape[1]])}
 
 
@@ -163,9 +174,10 @@ def agglomerate_figures(out, rec, scene, quiet=True):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("out", help="folder of a valve run")
-    ap.add_argument("--period", type=float,
+    ap.add_argument("--period", type=positive,
                     help="contraction cycle (s); default the run record's")
     a = ap.parse_args(argv)
+    checks.folder_kind(a.out, "run")
     rec = read_run_record(a.out)
     period = a.period or run_period(rec)
     s = read_series(a.out)
@@ -174,6 +186,8 @@ def main(argv=None):
     frames = read_frames(os.path.join(a.out, "valve.dump"))
     picks = phase_frames(s, frames)
     scene = run_scene(rec)
+    if scene is not None:
+        checks.dump_fits_scene(os.path.join(a.out, "valve.dump"), scene)
     # without the scene (a run older than the record) the figure cannot tell fluid from solid
     fluid_types = scene.fluid_types if scene else None
     plot_velocity(frames, picks, os.path.join(a.out, "valve_velocity.png"), fluid_types)
@@ -198,4 +212,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_main(main, "analysis.valve_plots"))

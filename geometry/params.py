@@ -108,13 +108,41 @@ def _positive(p, names, allow_zero=False):
                                 f"give a {need} value (SI units)")
 
 
+# h in particle spacings that pair_style dmp/sph accepts (pair_dmp_sph.cpp, H_MIN/MAX_SPACINGS)
+H_OVER_DX_RANGE = (1.2, 10.0)
+
+
+def _workable(p):
+    """Values that pass as numbers but give a scene that cannot work: no springs, no wall
+    for the fluid, an SPH kernel without neighbours (the near-leaflet band wider than the
+    lumen is checked in layout(), once D is)."""
+    needs = [("Kb_flex", "the flexible walls need springs (K > 0): without them their "
+                          "particles drift apart"),
+             ("Kb_leaf", "the leaflets need springs (K > 0): without them their particles "
+                         "drift apart"),
+             ("Krep_ref", "without the fluid-solid repulsion (K > 0) the fluid passes through "
+                          "the walls and the leaflets")]
+    for name, problem in needs:
+        v = p[name]
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            raise GeometryError(name, v, problem, f"give a positive K, Table 1's "
+                                f"{PHYSICS_DEFAULTS[name]:g} at dx_ref")
+    lo, hi = H_OVER_DX_RANGE
+    if not lo <= p["h_over_dx"] <= hi:
+        raise GeometryError("h_over_dx", p["h_over_dx"], f"the SPH kernel support h must be "
+                            f"{lo:g} to {hi:g} particle spacings (below, a particle has almost "
+                            f"no neighbours; above, h or dx is in other units); pair_style "
+                            f"dmp/sph refuses it", "use Table 1's 2.5")
+
+
 def layout(p):
     """Checks the parameters and returns the derived layout (dict), or raises GeometryError."""
     _positive(p, ["dx", "D", "valve_length", "flex_length", "leaflet_length", "sinus_length",
                   "near_band", "rho0", "c0", "h_over_dx", "dx_ref", "period", "fluid_clearance",
                   "fsi_reach"])
-    _positive(p, ["anchor_offset", "sinus_depth", "ymargin", "mu", "Krep_ref", "F_ref", "F_calib",
-                  "m_solid_ref", "Kb_flex", "Kb_leaf", "gamma_flex", "gamma_leaf"], allow_zero=True)
+    _positive(p, ["anchor_offset", "sinus_depth", "ymargin", "mu", "F_ref", "F_calib",
+                  "m_solid_ref", "gamma_flex", "gamma_leaf"], allow_zero=True)
+    _workable(p)
     dx = float(p["dx"])
     sf = p["sticky_fraction"]
     if not (isinstance(sf, (int, float)) and 0.0 <= sf < 1.0):
@@ -198,6 +226,11 @@ def layout(p):
                             f"flexible section", f"make leaflet_length <= "
                             f"{math.hypot(Lv - 3 * dx - a0, drop):g} m or valve_length longer")
     band = p["near_band"]
+    if band >= p["D"]:
+        raise GeometryError("near_band", band, f"the near-leaflet band is as wide as the lumen "
+                            f"(D = {p['D']:g} m): every agglomerate would count as near the "
+                            f"leaflets", f"make near_band < D, e.g. "
+                            f"{SHAPE_DEFAULTS['near_band']:g} m")
     if g / 2 >= band * (sin_t / cos_t + 1.0 / cos_t):
         raise GeometryError("near_band", band, "the near-leaflet bands of the two leaflets of "
                             "a valve do not meet at the axis (the polygon would split)",

@@ -42,6 +42,40 @@ using namespace FixConst;
 enum { SQUARE, SMOOTH };
 enum { PERATOM, TOTAL };
 
+/* ----------------------------------------------------------------------
+   the force points toward the axis from either side, so the walls squeeze
+   the lumen only if the axis lies between them: with every atom of both
+   sections on one side (an axis outside both walls: a y given in other
+   units, or F and axis swapped) the force pushes the whole wall one way
+------------------------------------------------------------------------- */
+
+static void check_axis_between_walls(LAMMPS *lmp, const char *id, const int bits[2], double axis)
+{
+  const double *const *x = lmp->atom->x;
+  const int *mask = lmp->atom->mask;
+  double mine[4] = {0.0, 0.0, -HUGE_VAL, -HUGE_VAL};    // atoms, above, -ymin, ymax
+  for (int i = 0; i < lmp->atom->nlocal; i++) {
+    if ((mask[i] & bits[0]) != bits[0] && (mask[i] & bits[1]) != bits[1]) continue;
+    mine[0] += 1.0;
+    if (x[i][1] > axis) mine[1] += 1.0;
+    mine[2] = std::max(mine[2], -x[i][1]);
+    mine[3] = std::max(mine[3], x[i][1]);
+  }
+  double all[4];
+  MPI_Allreduce(&mine[0], &all[0], 2, MPI_DOUBLE, MPI_SUM, lmp->world);
+  MPI_Allreduce(&mine[2], &all[2], 2, MPI_DOUBLE, MPI_MAX, lmp->world);
+  if (all[1] > 0.0 && all[1] < all[0]) return;
+  const bool above = all[1] > 0.0;
+  lmp->error->all(FLERR,
+                  "fix {} dmp/contract: the axis y = {} lies outside both walls: the {} atoms "
+                  "of the two sections lie from y = {} to {}, all {} it, so the force would "
+                  "push them all {} instead of squeezing the lumen; give the y of the "
+                  "channel's axis, between the walls (the valve scene's yaxis), as the second "
+                  "argument after F",
+                  id, axis, (bigint) all[0], -all[2], all[3], above ? "above" : "below",
+                  above ? "down" : "up");
+}
+
 /* ---------------------------------------------------------------------- */
 
 FixDMPContract::FixDMPContract(LAMMPS *lmp, int narg, char **arg) :
@@ -182,6 +216,16 @@ void FixDMPContract::init()
                  "or leave its fixed atoms (anchors) out of the fix group",
                  id, nidle, sec_count[s], s + 1, group->names[sec_group[s]]);
   }
+
+  const int sections[2] = {sec_bit[0] | groupbit, sec_bit[1] | groupbit};
+  check_axis_between_walls(lmp, id, sections, axis);
+  // each half of the cycle is one section's: it must last a time step at least
+  if (0.5 * period < update->dt)
+    error->all(FLERR,
+               "fix {} dmp/contract: period {} is shorter than two time steps (dt = {}): each "
+               "half of the cycle, one section's contraction, must last a step at least; give "
+               "a period of many steps (the paper: 3 s)",
+               id, period, update->dt);
 
   // run_style respa: the contraction changes over a cycle, not a sub-step, so it belongs
   // with the pair forces on the outermost level unless fix_modify respa says otherwise

@@ -12,9 +12,11 @@ mistakes but are not: each must run through, and doc/errors.md says why it is va
 import argparse
 import os
 import re
+import shutil
 import sys
 import tempfile
 
+import door_cases
 from dmpvalve import lmp as driver
 from dmpvalve.paths import ROOT
 from geometry import scene
@@ -194,6 +196,15 @@ CASES = [
     case("contract-bad-waveform", "waveform that does not exist",
          "waveform 'sine' is not 'square' or 'smooth'",
          add=CONTRACT[:3] + [CONTRACT[3] + " waveform sine"]),
+    case("contract-axis-outside", "fix dmp/contract with its axis above both walls (y = 2 mm "
+         "over a 1 mm box)", "the axis y = 0.002 lies outside both walls",
+         add=CONTRACT_OK[:3] + [CONTRACT_OK[3].replace("5e-4", "2e-3")]),
+    case("contract-F-axis-swapped", "fix dmp/contract with F and axis swapped (F 0, axis 0.008)",
+         "the axis y = 0.008 lies outside both walls",
+         add=CONTRACT_OK[:3] + [CONTRACT_OK[3].replace("0.008 5e-4", "0.0 0.008")]),
+    case("contract-period-below-dt", "fix dmp/contract with a cycle of one time step",
+         "period 1e-06 is shorter than two time steps (dt = 1e-06)",
+         add=CONTRACT_OK[:3] + [CONTRACT_OK[3] + " period 1e-6"]),
     # --- the valve deck and its files ----------------------------------------------------------
     case("valve-dt-springs", "valve deck with dt 2x the springs' stability limit",
          "above the stability limit 2/omega", valve={"dt": "1.53e-4", "respa": "1"}),
@@ -406,6 +417,10 @@ VALID = [
     case("valid-fix-nve-on-solids", "fix nve on the dmp/fsi solids, fix dmp/sph on the fluid",
          None, base=FSI_LINES, add=["group solid type 3", "fix lsm solid nve"],
          reason="the solids' own integrator; dmp/fsi couples them to the fluid (doc/lsm.md)"),
+    case("valid-contract-one-wall-each-side", "fix dmp/contract whose sections each lie wholly "
+         "on one side of the axis", None, add=CONTRACT_OK,
+         reason="the axis lies between the two (the lower and the upper half of the box): each "
+                "is pushed toward it, as a lower and an upper wall are"),
     case("valid-lsm-one-substep-no-bonds", "fix dmp/lsm with its default single sub-step on "
          "solids without springs", None, base=FSI_LINES,
          add=["group solid type 3", "fix lsm solid dmp/lsm"],
@@ -525,6 +540,42 @@ def replace_between(text, start, end, table):
     return head + start + "\n" + table + "\n" + end + tail
 
 
+def doors(a):
+    """The tables of door_cases (the decks' -var, the tools, the sweep, the generator): runs
+    them as test_bad_input does and returns (cases table, valid table)."""
+    rows, valid = [], []
+    wanted = [c for c in door_cases.DECKS if not a.only or c["id"] in a.only]
+    for k, batch in enumerate(door_cases.deck_batches(wanted)):
+        tmp = os.path.join(a.tmp, f"doors-deck-{k}")
+        rc, out = door_cases.run_deck_batch(batch, tmp, a.geom, plugin=a.plugin)
+        for c in batch:
+            line = next((ln for ln in out.splitlines() if c["expect"] in ln), error_line(out))
+            rows.append((c, portable(line.strip(), a.tmp)))
+            print(f"[{c['id']}] rc={rc}: {rows[-1][1]}", flush=True)
+    fx = door_cases.tool_fixtures(os.path.join(a.tmp, "doors-fixtures"), a.geom, plugin=a.plugin)
+    for c in door_cases.TOOLS + [c for c in door_cases.VALID if c["kind"] == "tool"]:
+        if a.only and c["id"] not in a.only:
+            continue
+        tmp = os.path.join(a.tmp, c["id"])
+        shutil.rmtree(tmp, ignore_errors=True)
+        rc, out = door_cases.run_tool_case(c, tmp, fx)
+        if c["expect"] is None:
+            valid.append((c, rc == 0))
+        else:
+            msg = door_cases.tool_message(out)
+            msg = portable(portable(msg, tmp), a.tmp)
+            rows.append((c, msg.replace(portable(fx["GEOM"], a.tmp), "GEOM")))
+        print(f"[{c['id']}] rc={rc}: {door_cases.tool_message(out)}", flush=True)
+    decks = [c for c in door_cases.VALID if c["kind"] == "deck"]
+    if decks and not a.only:
+        tmp = os.path.join(a.tmp, "doors-valid-deck")
+        rc, out = door_cases.run_deck_batch(decks, tmp, a.geom, plugin=a.plugin)
+        valid += [(c, ran_through(rc, out)) for c in decks]
+    order = [c["id"] for c in door_cases.CASES]
+    rows.sort(key=lambda r: order.index(r[0]["id"]))
+    return markdown(rows), markdown_valid(valid)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--markdown", help="write the table into this file between its markers")
@@ -549,16 +600,22 @@ def main(argv=None):
         valid.append((c, ran_through(rc, out)))
         print(f"[{c['id']}] rc={rc}: {'runs' if valid[-1][1] else error_line(out)}", flush=True)
     table, vtable = markdown(rows), markdown_valid(valid)
+    dtable, dvtable = doors(a)
     if a.markdown:
         with open(a.markdown) as fh:
             text = fh.read()
         text = replace_between(text, "<!-- cases: start -->", "<!-- cases: end -->", table)
         text = replace_between(text, "<!-- valid: start -->", "<!-- valid: end -->", vtable)
+        text = replace_between(text, "<!-- doors: start -->", "<!-- doors: end -->", dtable)
+        text = replace_between(text, "<!-- doors-valid: start -->", "<!-- doors-valid: end -->",
+                               dvtable)
         with open(a.markdown, "w") as fh:
             fh.write(text)
     else:
         print(table)
         print(vtable)
+        print(dtable)
+        print(dvtable)
     return 0
 
 

@@ -156,7 +156,9 @@ def test_cli_takes_rstar_type_and_regions_from_the_scene(tiny_scene, tmp_path):
     dump = write_dump(tmp_path / "v.dump", [(0, [st, st, st, fl], xy)],
                       lo=(0.0, -0.01, -5e-4), hi=(sc.Lx, 0.01, 5e-4))
     out = tmp_path / "out"
-    assert ag.main([dump, "--scene", sc.folder, "--out", str(out), "--quiet"]) == 0
+    # a hand-made dump, not a run of the scene: its r*, types and regions all the same
+    assert ag.main([dump, "--scene", sc.folder, "--no-scene-check", "--out", str(out),
+                    "--quiet"]) == 0
     with open(out / "v_agglomerates.csv") as f:
         row = next(csv.DictReader(f))
     assert (int(row["n_sticky"]), int(row["n_agglomerates"])) == (3, 2)
