@@ -57,11 +57,12 @@ def load(out):
     checks.folder_kind(out, "sweep")
     with open(os.path.join(out, "sweep.json")) as fh:
         index = json.load(fh)
-    runs = []
+    runs, left_out = [], []
     for r in sorted(index["runs"], key=lambda r: r["eps"]):
         folder = os.path.join(out, r["folder"])
         done = os.path.join(folder, "done.json")
         if not os.path.isfile(done):
+            left_out.append(r["eps"])   # named in the report, not dropped without a word
             continue
         with open(done) as fh:
             d = json.load(fh)
@@ -71,7 +72,7 @@ def load(out):
     if not runs:
         raise UserError(f"no finished run in {out} (no done.json); run python3 -m "
                         f"analysis.sweep --out {out} first")
-    return index, runs
+    return dict(index, left_out=left_out), runs
 
 
 def value_at(agg, key, t):
@@ -321,6 +322,9 @@ def write_report(index, runs, res, t_report, tol, vmax3, out):
               f"Runs: {len(runs)}, {index['jobs']} at a time, {index['np']} rank(s) each; "
               f"wall time of the sweep {index.get('wall_total_s', 0) / 60:.1f} min "
               f"(per run {min(walls) / 60:.1f} to {max(walls) / 60:.1f} min).",
+              *([f"Left out (no done.json: not finished, or failed): eps "
+                 f"{', '.join(f'{e:g}' for e in index['left_out'])}; the table, figures and "
+                 f"claims are of the {len(runs)} finished run{'s' * (len(runs) != 1)}."] if index.get("left_out") else []),
               f"Mean sizes at t_report = {t_report:.3g} s (the paper's 12.5 s of 15 s, "
               f"scaled); agglomeration = mean size more than {100 * tol:g}% above the eps = "
               f"{res['ref_eps']:.0e} reference ({res['ref']:.4f}).", "",

@@ -3,6 +3,7 @@ to overwrite, a failing run), and the report's claim logic on synthetic series."
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 
@@ -78,6 +79,18 @@ def test_sweep_resumes_and_never_overwrites(tiny_sweep):
     assert res.returncode == 2
     assert "holds a finished run with other parameters" in res.stderr
     assert os.path.getmtime(out / "eps_1e-05" / "done.json") == stamp
+
+
+def test_report_names_the_runs_it_leaves_out(tiny_sweep, tmp_path):
+    """A run without done.json (stopped, failed) is not in the tables: the report says so."""
+    out, _, _, _ = tiny_sweep
+    copy = tmp_path / "sweep"
+    shutil.copytree(out, copy)
+    os.remove(copy / "eps_1e-05" / "done.json")
+    assert sweep_report.main([str(copy), "--quiet"]) == 0
+    report = (copy / "report.md").read_text()
+    assert "Left out (no done.json: not finished, or failed): eps 1e-05;" in report
+    assert "claims are of the 1 finished run." in report
 
 
 def test_failing_run_is_recorded_and_the_sweep_exits_1(plugin_built, tiny_sweep, tmp_path):
