@@ -217,7 +217,8 @@ class Job:
                 state = check_state(read_json(path))
             except ValueError:
                 continue
-            if (state["version"] != STATE_VERSION or state["params"] != self.params or
+            if (state["version"] != STATE_VERSION or
+                    state["params"].get("vars") != self.params["vars"] or
                     os.path.basename(path) != os.path.basename(self.piece_record(
                         state["pieces"])) or self.bad_copy(state)):
                 continue
