@@ -14,6 +14,13 @@ from typing import NamedTuple
 
 import numpy as np
 
+from analysis.cli import UserError
+
+
+class DumpError(UserError, ValueError):
+    """A dump that is not a whole LAMMPS text dump (cut short, another file's text): the
+    message names the file and the frame; the tools stop on it with that one line."""
+
 
 @dataclass
 class Header:
@@ -89,30 +96,46 @@ def _atom_lines(fh, n):
     return lines
 
 
+def _broken(path, headers, exc):
+    """The DumpError of a dump that breaks after the frames `headers`."""
+    where = (f"after {len(headers)} whole frames (the last of step {headers[-1].step})"
+             if headers else "in its first frame")
+    return DumpError(f"{path}: {exc}, {where}: a run stopped while writing it, or the file "
+                     f"is not a LAMMPS text dump")
+
+
 def scan_headers(path):
     """Headers of every frame (the atom lines skipped)."""
     headers = []
     with open(path) as fh:
         while True:
-            h = read_header(fh)
-            if h is None:
-                break
-            _atom_lines(fh, h.natoms)
+            try:
+                h = read_header(fh)
+                if h is None:
+                    break
+                _atom_lines(fh, h.natoms)
+            except ValueError as exc:
+                raise _broken(path, headers, exc) from None
             headers.append(h)
     if not headers:
-        raise ValueError(f"{path}: no frame ('ITEM: ATOMS') found; is it a LAMMPS text dump?")
+        raise DumpError(f"{path}: no frame ('ITEM: ATOMS') found; is it a LAMMPS text dump?")
     return headers
 
 
 def iter_frames(path):
     """(Header, columns) of each frame in turn; columns: name -> float64 array."""
+    seen = []
     with open(path) as fh:
         while True:
-            h = read_header(fh)
-            if h is None:
-                return
-            text = "".join(_atom_lines(fh, h.natoms))
-            data = np.array(text.split(), dtype=float).reshape(h.natoms, len(h.columns))
+            try:
+                h = read_header(fh)
+                if h is None:
+                    return
+                text = "".join(_atom_lines(fh, h.natoms))
+                data = np.array(text.split(), dtype=float).reshape(h.natoms, len(h.columns))
+            except ValueError as exc:
+                raise _broken(path, seen, exc) from None
+            seen.append(h)
             yield h, {c: data[:, k] for k, c in enumerate(h.columns)}
 
 
@@ -125,4 +148,4 @@ def read_dump(path):
     """The first frame's columns (name -> array)."""
     for _, atoms in iter_frames(path):
         return atoms
-    raise ValueError(f"{path}: no 'ITEM: ATOMS' section; is it a LAMMPS dump?")
+    raise DumpError(f"{path}: no 'ITEM: ATOMS' section; is it a LAMMPS dump?")

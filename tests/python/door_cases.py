@@ -43,7 +43,7 @@ def tool_case(cid, what, expect, argv, prep=(), reason=None):
     {GEOM} (the tiny scene), {OTHER_SEED}, {OTHER_DX} (tiny scenes of seed 2 and of another
     dx), {SWEEP} (a sweep folder made from the run) and {TMP} (the case's folder); prep:
     edits of the copies ('empty:FILE', 'text:FILE:TEXT', 'title_only', 'geom:PLACE',
-    'undone')."""
+    'undone', 'cut:FILE:BYTES', 'foreign:FOLDER')."""
     return dict(kind="tool", id=cid, what=what, expect=expect, argv=list(argv),
                 prep=list(prep), reason=reason)
 
@@ -181,6 +181,10 @@ TOOLS = [
     tool_case("fluid-pairs-scene-gone", "analysis.fluid_pairs on a run whose record names a "
               "scene folder that is gone", "which holds no scene",
               ["analysis.fluid_pairs", "{RUN}"], ["geom:{TMP}/gone"]),
+    tool_case("plots-dump-cut-short", "analysis.valve_plots on a run whose dump was cut in a "
+              "frame (a run killed while writing it)",
+              "dump ends inside a frame's atom lines, after",
+              ["analysis.valve_plots", "{RUN}"], ["cut:valve.dump:300000"]),
     tool_case("plots-thermo-title-only", "analysis.valve_plots on a series with its title "
               "line only", "has no rows (its title line only)",
               ["analysis.valve_plots", "{RUN}"], ["title_only"]),
@@ -359,6 +363,13 @@ def _prep(c, tmp, fx):
             name, _, text = arg.partition(":")
             with open(os.path.join(slots["RUN"], name), "w") as fh:
                 fh.write(text)
+        elif what == "cut":   # the file's first BYTES, as a run killed while writing it
+            name, _, size = arg.partition(":")
+            path = os.path.join(slots["RUN"], name)
+            with open(path, "rb") as fh:
+                head = fh.read(int(size))
+            with open(path, "wb") as fh:
+                fh.write(head)
         elif what == "title_only":
             path = os.path.join(slots["RUN"], "valve_thermo.txt")
             with open(path) as fh:
