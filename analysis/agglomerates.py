@@ -24,7 +24,9 @@ minimum sqrt(2) r* = 1.41 r* lies inside the cutoff, the potential's own cutoff 
 outside it. "Closer than" is strict (d < cutoff), as in ``compute cluster/atom``.
 r* is 1e-4 m unless ``--rstar`` or the scene of ``--scene`` (a folder of ``geometry.valve``
 or its valve.json, read by ``geometry.scene.load``) says otherwise; ``--cutoff`` (metres)
-overrides all of that.
+overrides all of that. A dump given with ``--scene`` must be one of that scene's runs (its
+atom count, the type of each atom ID and the box length are checked, analysis.checks);
+``--no-scene-check`` takes the scene's values for a hand-made dump.
 
 **Periodicity** comes from the dump's ``ITEM: BOX BOUNDS`` flags (``pp`` periodic, anything
 else not): x in the valve (``pp ff pp``), x and y in the agglomeration box (``pp pp pp``);
