@@ -1,12 +1,14 @@
 """The -var check of a deck (called by check_vars.in, in LAMMPS's embedded Python).
 
 LAMMPS keeps a -var that the deck never reads without a word, so a typo (-var tme 5) or a
-variable of another deck runs the default model. This check compares the variables that
-exist when it runs (the command line's -var, given as index variables before the first
-line of the deck, and what the deck defined so far) with the names the deck itself defines:
-its `variable NAME index` lines are the names a user may set, read from the deck's text and
-from every file it includes that can be found now (`include ${dmp_root}/...`, the scene's
-`${geom}/valve.params.in`), so a variable added to a deck is known without a list to keep.
+variable of another deck runs the default model. This check compares the -var names of the
+command line (/proc/self/cmdline, the same on every MPI rank; without an -in, the variables
+that exist when it runs and that the deck does not define itself) with the names the deck
+declares: its `variable NAME index` lines are the names a user may set, read from the -in
+file, from the deck the caller names, and from every file they include that can be found
+now (`include ${dmp_root}/...`, the scene's `${geom}/valve.params.in`), so a variable added
+to a deck is known without a list to keep. A name the deck defines in another style (equal,
+string, ...) is refused too.
 It then checks the values the deck lists in `variable dmp_var_checks string "..."`, items
 separated by blanks:
 
@@ -161,37 +163,9 @@ def dmpvars_bad_value(name, value, spec):
     return f"{name} = {value} must be {dmpvars_words(words + [r[-1] for r in ranges])}"
 
 
-def dmp_check_vars(capsule, deck):
-    lib, ptr = dmpvars_lib(capsule)
-    existing = dmpvars_existing(lib, ptr)
-    values = {}
-
-    def value(name):
-        if name not in values:
-            values[name] = dmpvars_value(lib, ptr, name)
-        return values[name]
-
-    own = [os.path.join(DMPVARS_HERE, f) for f in DMPVARS_OWN] if DMPVARS_HERE else []
-    cmdline_deck, given = dmpvars_cmdline()
-    decks = [cmdline_deck, deck] + own
-    label = os.path.basename(decks[0] or deck)
-    index, other = dmpvars_known(decks, lambda p: None)  # first the names, then the paths
-
-    def resolve(path):
-        def sub(m):
-            name = m.group(1) or m.group(2)
-            if name not in index or name not in existing:
-                raise KeyError(name)
-            return value(name)
-        try:
-            return DMPVARS_SUBST.sub(sub, path)
-        except KeyError:
-            return None  # a path this check cannot know yet
-
-    index, other = dmpvars_known(decks, resolve)
+def dmpvars_name_errors(given, index, other, label):
+    """The messages for the -var names that are not the deck's index variables."""
     errors = []
-    # the command line's -var; without one, the variables neither style of line defines
-    given = given if given is not None else [n for n in existing if n not in other]
     for name in dict.fromkeys(given):
         if name in index:
             continue
@@ -200,20 +174,62 @@ def dmp_check_vars(capsule, deck):
                           f"reads) defines it as a{'n' if other[name][0] in 'aeiou' else ''} "
                           f"{other[name]}-style variable, which a -var cannot change")
         else:
-            errors.append(f"-var {name} is not a variable of {label} (the nearest it has: "
-                          f"{dmpvars_nearest(name, index)}); LAMMPS would run without it")
-    checks = value("dmp_var_checks") if "dmp_var_checks" in existing else ""
-    failed = set()
-    for item in (checks or "").split():
+            near = f" (the nearest it has: {dmpvars_nearest(name, index)})" if index else ""
+            errors.append(f"-var {name} is not a variable of {label}{near}; LAMMPS would run "
+                          f"without it")
+    return errors
+
+
+def dmpvars_value_errors(checks, index, given, value):
+    """The messages for the values outside the deck's checks (dmp_var_checks' items) of the
+    index variables defined now (value(name) their text)."""
+    errors, failed = [], set()
+    for item in checks.split():
         name, _, spec = item.partition("=")
         # a default that is another variable (total: ${time}) fails with it: named once
-        if name not in existing or name not in index or \
+        if value(name) is None or name not in index or \
                 (name not in given and index[name].strip("${}") in failed):
             continue
         bad = dmpvars_bad_value(name, value(name), spec)
         if bad:
             failed.add(name)
             errors.append(bad)
+    return errors
+
+
+def dmp_check_vars(capsule, deck):
+    lib, ptr = dmpvars_lib(capsule)
+    existing = set(dmpvars_existing(lib, ptr))
+    values = {}
+
+    def value(name):
+        """The text of an index or string variable defined now, else None."""
+        if name not in values:
+            values[name] = dmpvars_value(lib, ptr, name) if name in existing else None
+        return values[name]
+
+    own = [os.path.join(DMPVARS_HERE, f) for f in DMPVARS_OWN] if DMPVARS_HERE else []
+    cmdline_deck, given = dmpvars_cmdline()
+    decks = [cmdline_deck, deck] + own
+    label = os.path.basename(decks[0] or deck)
+    index, _ = dmpvars_known(decks, lambda p: None)  # first the names, then the paths
+
+    def resolve(path):
+        def sub(m):
+            name = m.group(1) or m.group(2)
+            if name not in index or value(name) is None:
+                raise KeyError(name)
+            return value(name)
+        try:
+            return DMPVARS_SUBST.sub(sub, path)
+        except KeyError:
+            return None  # a path this check cannot know yet
+
+    index, other = dmpvars_known(decks, resolve)
+    # the command line's -var; without an -in, the variables neither style of line defines
+    given = given if given is not None else [n for n in existing if n not in other]
+    errors = dmpvars_name_errors(given, index, other, label)
+    errors += dmpvars_value_errors(value("dmp_var_checks") or "", index, given, value)
     if not errors:
         return "ok"
     if len(errors) > 1:
