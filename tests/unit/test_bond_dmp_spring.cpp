@@ -411,10 +411,10 @@ TEST_F(BondSpringDeathTest, WrongCountAndNotANumber)
   EXPECT_LAMMPS_ERROR({"bond_coeff 1 1e5 1e-4 soft"},
                       "ERROR: bond_coeff 1 for dmp/spring: dashpot gamma = 'soft' is not a "
                       "number; the coefficients are 'T K r0 gamma'");
+  // ours in LAMMPS 2021 (its atof gives inf), utils::numeric's own in LAMMPS 2025
   EXPECT_LAMMPS_ERROR({"bond_coeff 1 1e5 1e400 0.1"},
-                      "ERROR: .*(bond_coeff 1 for dmp/spring: rest length r0 = 1e400 is out of "
-                      "range|Floating point number 1e400 in input script or data file is "
-                      "invalid)");
+                      "ERROR: (bond_coeff 1 for dmp/spring: rest length r0 =|Floating point "
+                      "number) 1e400 (is|in input script or data file is) out of range");
   EXPECT_LAMMPS_ERROR({"bond_coeff 1 nan 1e-4 0.1"},
                       "ERROR: bond_coeff 1 for dmp/spring: spring constant K = 'nan' is not a "
                       "number");
