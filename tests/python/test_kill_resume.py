@@ -46,7 +46,7 @@ def normal_log(path, out):
         lines = fh.read().replace(str(out), "OUT").splitlines()
     kept, thermo = [], False
     for ln in lines:
-        if ln.startswith("Step "):
+        if ln.split()[:1] == ["Step"]:      # LAMMPS 2025 indents the header
             thermo = True
         elif ln.startswith("Loop time of"):
             thermo = False
