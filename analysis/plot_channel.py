@@ -7,6 +7,7 @@ OUT/<flow>_errors.csv (relative L2 error of vx per resolution and time).
 """
 import csv
 import os
+import sys
 
 import matplotlib
 
@@ -16,6 +17,7 @@ import numpy as np  # noqa: E402
 
 from analysis.validate import (TSTARS, analytic, channel_arguments, channel_errors,  # noqa: E402
                                dump_path)
+from analysis.cli import run_main  # noqa: E402
 from analysis.dumps import read_dump  # noqa: E402
 
 
@@ -63,4 +65,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_main(main, "analysis.plot_channel"))

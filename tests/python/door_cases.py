@@ -216,6 +216,9 @@ TOOLS = [
     tool_case("validate-no-dump", "analysis.validate on a folder without the deck's dumps",
               "poiseuille_res10_t0.05.dump: No such file or directory",
               ["analysis.validate", "poiseuille", "{TMP}", "--res", "10"]),
+    tool_case("channel-plot-no-dump", "analysis.plot_channel on a folder without the deck's "
+              "dumps", "couette_res10_t0.05.dump: No such file or directory",
+              ["analysis.plot_channel", "couette", "{TMP}", "--res", "10"]),
     # --- sweep folders ----------------------------------------------------------------------
     tool_case("sweep-eps-same-folder", "analysis.sweep with two eps that share a folder name",
               "would share the run folder", ["analysis.sweep", "--out", "{TMP}/sw", "--eps",
