@@ -7,7 +7,9 @@ markers) the table of what each case gets; tests/python/test_bad_input.py runs t
 and checks the expected words. A case is a small deck: BASE (a 2D box of SPH fluid, the styles
 set up as in the valve deck) with one line replaced or added, a deck of its own (restarts),
 or the valve deck with one -var or one edited file. VALID holds inputs that look like
-mistakes but are not: each must run through, and doc/errors.md says why it is valid.
+mistakes but are not: each must run through, and doc/errors.md says why it is valid. The
+cases at the decks' and the tools' doors are in door_cases.py; --classify says what each of
+them gets on this checkout (its message, a traceback, another error, or a run that goes on).
 """
 import argparse
 import os
@@ -576,6 +578,40 @@ def doors(a):
     return markdown(rows), markdown_valid(valid)
 
 
+# the cases of the main table that issue 31 added (fix dmp/contract's geometry)
+DOOR_CONTRACT = ["contract-axis-outside", "contract-F-axis-swapped", "contract-period-below-dt"]
+
+
+def classify(a):
+    """What each door case (and DOOR_CONTRACT) gets on this checkout, each deck case in an lmp
+    run of its own: its message, a traceback, another error, or a run that goes on; prints a
+    line per case and the counts (the before/after figures of issue 31)."""
+    def kind(c, rc, out):
+        if "Traceback" in out:
+            return "traceback"
+        if rc != 0 and c["expect"] in out:
+            return "its message"
+        return "runs on" if rc == 0 else "another error"
+    got = []
+    for c in door_cases.DECKS:
+        tmp = os.path.join(a.tmp, "classify", c["id"])
+        got.append((c, *door_cases.run_deck_batch([c], tmp, a.geom, plugin=a.plugin)))
+    fx = door_cases.tool_fixtures(os.path.join(a.tmp, "classify-fixtures"), a.geom,
+                                  plugin=a.plugin)
+    for c in door_cases.TOOLS:
+        got.append((c, *door_cases.run_tool_case(c, os.path.join(a.tmp, "classify", c["id"]),
+                                                 fx)))
+    for c in (x for x in CASES if x["id"] in DOOR_CONTRACT):
+        got.append((c, *run_case(c, os.path.join(a.tmp, "classify", c["id"]), a.geom,
+                                 plugin=a.plugin)))
+    counts = {}
+    for c, rc, out in got:
+        k = kind(c, rc, out)
+        counts[k] = counts.get(k, 0) + 1
+        print(f"{c['id']:30s} {k:14s} {door_cases.tool_message(out)[:110]}", flush=True)
+    print(f"{len(got)} cases: " + ", ".join(f"{n} {k}" for k, n in sorted(counts.items())))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--markdown", help="write the table into this file between its markers")
@@ -584,8 +620,12 @@ def main(argv=None):
                                    "when missing)")
     ap.add_argument("--plugin", help="plugin library (default: the loader's)")
     ap.add_argument("--only", nargs="*", help="case ids to run")
+    ap.add_argument("--classify", action="store_true",
+                    help="only say what each case of issue 31 gets (one lmp run each)")
     a = ap.parse_args(argv)
     a.geom = a.geom or scene.ensure("tiny", 1).folder
+    if a.classify:
+        return classify(a)
     rows, valid = [], []
     for c in CASES:
         if a.only and c["id"] not in a.only:
