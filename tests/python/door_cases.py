@@ -79,6 +79,9 @@ DECKS = [
               "avx2 or avx512", {"simd": "avx"}),
     deck_case("word-damping", "valve deck with -var damping dashpot",
               "damping = dashpot must be viscous or bond", {"damping": "dashpot"}),
+    deck_case("word-damping-leaf", "valve deck with -var damping_leaf 1 (it stopped with "
+              "'Invalid Boolean syntax')", "damping_leaf = 1 must be viscous or bond",
+              {"damping_leaf": "1"}),
     deck_case("word-distribute", "valve deck with -var distribute all",
               "distribute = all must be peratom or total", {"distribute": "all"}),
     deck_case("word-fsi-noslip", "valve deck with -var fsi_noslip slip",
