@@ -77,17 +77,20 @@ test: lint format-check test-unit test-python test-unit-2025 test-python-2025
 # leaflet gaps, flow rate, agglomerates). About 14 minutes on 2 cores;
 # RUN_ARGS adds lmp -var options, e.g. RUN_ARGS="-var time 15 -var eps 1e-7".
 # run-quick: the tiny preset, one cycle (about 3 minutes at the 1-core rate).
+# Both rerun into their own results folder: -var overwrite yes replaces the last run's
+# outputs there (the deck refuses a fresh run over them otherwise).
 RUN_ARGS ?=
 run: build
 	@mkdir -p $(RESULTS)/valve
 	mpirun --oversubscribe -np $(NPROC) lmp -in inputs/valve.in -var preset small \
-	    -var out $(RESULTS)/valve -log $(RESULTS)/valve/log.lammps $(RUN_ARGS)
+	    -var out $(RESULTS)/valve -log $(RESULTS)/valve/log.lammps $(RUN_ARGS) -var overwrite yes
 	$(PY) -m analysis.valve_plots $(RESULTS)/valve
 
 run-quick: build
 	@mkdir -p $(RESULTS)/valve-quick
 	mpirun --oversubscribe -np $(NPROC) lmp -in inputs/valve.in -var preset tiny \
-	    -var out $(RESULTS)/valve-quick -log $(RESULTS)/valve-quick/log.lammps $(RUN_ARGS)
+	    -var out $(RESULTS)/valve-quick -log $(RESULTS)/valve-quick/log.lammps $(RUN_ARGS) \
+	    -var overwrite yes
 	$(PY) -m analysis.valve_plots $(RESULTS)/valve-quick
 
 # The reduced reproduction of the paper's eps sweep (doc/sweep.md): tiny

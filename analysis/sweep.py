@@ -112,7 +112,8 @@ class Run:
         self.deck = os.path.join(self.folder, "valve.in")
         variables = dict(geom=geom, preset=args.preset, seed=args.seed, eps=repr(self.eps_run),
                          time=repr(args.time), period=repr(args.period), nframes=args.nframes,
-                         out=self.folder)
+                         out=self.folder, overwrite="yes")
+        # overwrite yes: the folder is the sweep's, and start() clears it before each attempt
         if self.eps_wall_run is not None:
             variables["eps_wall"] = repr(self.eps_wall_run)
         variables.update(dict(args.var))    # the last --var of a name wins

@@ -69,7 +69,7 @@ class JobError(RuntimeError):
 
 def parse_var(text):
     key, value = var_option(text)
-    if key in ("out", "time", "total", "restart", "continue", "dmp_root"):
+    if key in ("out", "time", "total", "restart", "continue", "overwrite", "dmp_root"):
         raise argparse.ArgumentTypeError(
             f"--var {key}=...: valve_job sets '{key}' itself; use --out/--time instead")
     return key, value
@@ -280,9 +280,12 @@ class Job:
 
     # --- running ------------------------------------------------------------------------
     def variables(self, t_end, first):
-        """The deck's -var options of a piece; of --var given twice, the first (as lmp)."""
+        """The deck's -var options of a piece; of --var given twice, the first (as lmp).
+        The first piece overwrites: the folder is the job's (load_state refuses foreign
+        outputs), and what a killed first piece left is its own."""
         v = {"out": self.out, "time": repr(t_end), "total": repr(self.args.time),
-             "restart": "yes", "continue": "no" if first else "yes"}
+             "restart": "yes", "continue": "no" if first else "yes",
+             "overwrite": "yes" if first else "no"}
         for k, val in self.args.var:
             v.setdefault(k, val)
         return v

@@ -136,7 +136,9 @@ def run_valve(out, T, prepare, nprocs, say, name):
     os.makedirs(out, exist_ok=True)
     say(f"{name}: {what} -> {out}")
     t0 = time.time()
-    lmp.run(DECK, dict(variables, time=T, out=out), nprocs=nprocs,
+    # overwrite yes: `out` is this bench's own folder (a --use folder is never run into) and
+    # holds at most an unfinished attempt of this same run
+    lmp.run(DECK, dict(variables, time=T, out=out, overwrite="yes"), nprocs=nprocs,
             log=os.path.join(out, "log.lammps"), screen="none")
     say(f"{name}: done in {time.time() - t0:.0f} s")
     return out

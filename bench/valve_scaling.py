@@ -61,6 +61,7 @@ def run_valve(args, name, geom, nprocs, steps, extra=None, perf=None):
     # 200 rows of output on a few hundred steps
     v = dict(geom=geom, preset="custom", time=repr(steps * dt * (1 - 1e-9)),
              out=folder, nframes=1, nrows=1, dt=repr(dt), **(extra or {}))
+    v["overwrite"] = "yes"    # logs/NAME is this bench's: each measurement runs it anew
     prefix = ["perf", "record", "--all-user", "-F", "499", "-o", perf, "--"] if perf else None
     t0 = time.time()
     res = lmp.run(VALVE_DECK, v, nprocs=nprocs, lmp=args.lmp, log=logf, screen="none",

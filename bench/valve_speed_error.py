@@ -144,7 +144,7 @@ class Job:
                  time=self.args.time, period=PERIOD, F=scene.F_table1,
                  eps=EPS_PAPER * scene.eps_scale, out=self.folder, nframes=2,
                  dt=repr(k["dt"]), respa=s["respa"], c0=k["c0"], cfl=k["cfl"], skin=k["skin"],
-                 subcycle=s["subcycle"])
+                 subcycle=s["subcycle"], overwrite="yes")    # runs/NAME: this bench's own
         self.t0 = time.time()
         self.proc = lmp.start(deck, v, lmp=self.args.lmp, screen="none",
                               log=os.path.join(self.folder, "log.lammps"))

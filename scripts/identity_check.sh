@@ -16,7 +16,9 @@ ROOT=$(cd "$1" && pwd); OUT=$(mkdir -p "$2" && cd "$2" && pwd)
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1
 G=$OUT/geom; rm -rf "$G"
 (cd "$ROOT" && PYTHONPATH=$ROOT /usr/bin/python3 -m geometry.valve --preset tiny --seed 1 --out "$G" --no-png --quiet)
-mkdir -p "$OUT/valve"
+# the run folder is this script's: cleared, so a second check into OUT is a fresh run (the deck
+# refuses a fresh run over another run's outputs; an older ROOT has no -var overwrite)
+rm -rf "$OUT/valve"; mkdir -p "$OUT/valve"
 lmp -in "$ROOT/inputs/valve.in" -var dmp_root "$ROOT" -var geom "$G" -var preset tiny -var time 0.02 \
     -var period 0.6 -var nframes 4 -var dumpfmt %.17g -var out "$OUT/valve" -log none >"$OUT/valve.log" 2>&1
 grep "^VALVE" "$OUT/valve.log" >"$OUT/summaries.txt"

@@ -486,7 +486,8 @@ def run_case(c, tmp, tiny_geom=None, lmp=None, plugin=None, nprocs=1):
             deck, var = os.path.join(ROOT, "inputs", "valve.in"), {"geom": tiny_geom}
         var.update({k: v.format(TMP=tmp) for k, v in c["valve"].items()})
         var.setdefault("preset", "tiny")
-        variables = dict({"out": tmp, "time": "0.0001"}, **var)
+        # overwrite yes: tmp is the case's own folder, which --markdown's fixed --tmp reuses
+        variables = dict({"out": tmp, "time": "0.0001", "overwrite": "yes"}, **var)
     else:
         if c["pre"] is not None:
             pre = case(c["id"] + "-pre", "", None, **c["pre"])
@@ -569,10 +570,10 @@ def doors(a):
             rows.append((c, msg.replace(portable(fx["GEOM"], a.tmp), "GEOM")))
         print(f"[{c['id']}] rc={rc}: {door_cases.tool_message(out)}", flush=True)
     decks = [c for c in door_cases.VALID if c["kind"] == "deck"]
-    if decks and not a.only:
-        tmp = os.path.join(a.tmp, "doors-valid-deck")
-        rc, out = door_cases.run_deck_batch(decks, tmp, a.geom, plugin=a.plugin)
-        valid += [(c, ran_through(rc, out)) for c in decks]
+    for k, batch in enumerate(door_cases.deck_batches(decks) if not a.only else []):
+        tmp = os.path.join(a.tmp, f"doors-valid-deck-{k}")
+        rc, out = door_cases.run_deck_batch(batch, tmp, a.geom, plugin=a.plugin)
+        valid += [(c, ran_through(rc, out)) for c in batch]
     order = [c["id"] for c in door_cases.CASES]
     rows.sort(key=lambda r: order.index(r[0]["id"]))
     return markdown(rows), markdown_valid(valid)

@@ -73,6 +73,8 @@ DECKS = [
               "continue = 1 must be yes or no", {"continue": "1"}),
     deck_case("yesno-exclude-true", "valve deck with -var exclude true",
               "exclude = true must be yes or no", {"exclude": "true"}),
+    deck_case("yesno-overwrite-Yes", "valve deck with -var overwrite Yes",
+              "overwrite = Yes must be yes or no", {"overwrite": "Yes"}),
     deck_case("word-waveform", "valve deck with -var waveform Smooth",
               "waveform = Smooth must be square or smooth", {"waveform": "Smooth"}),
     deck_case("word-simd", "valve deck with -var simd avx", "simd = avx must be auto, baseline, "
@@ -127,6 +129,13 @@ DECKS = [
               "dx (the mismatch was blamed on the scene's data file)",
               "the restart was written from another scene", {"continue": "yes",
                                                             "geom": "{OTHER_DX}"},
+              pre={"restart": "yes"}),
+    # --- outputs a run did not write -----------------------------------------------------------
+    deck_case("out-holds-a-run", "valve deck, a fresh run into a -var out that holds another "
+              "run's outputs (they were overwritten without a word)",
+              "holds the outputs of another run (valve_run.txt, valve_thermo.txt, valve.dump); "
+              "a fresh run would overwrite them: go on from its restart with -var continue yes, "
+              "write to another -var out, or replace them with -var overwrite yes", {},
               pre={"restart": "yes"}),
     # --- the validation decks ----------------------------------------------------------------
     deck_case("couette-var-typo", "couette deck with -var ress (a typo of res)",
@@ -281,6 +290,23 @@ VALID[4]["reason"] = ("the scene's index variables (valve.params.in) are the dec
                       "-var sets them for this run")
 VALID[5]["reason"] = "a scene without sticky particles, the control of the eps sweep"
 VALID[6]["reason"] = "eps_1.23e-07 and eps_1.24e-07 are two folders"
+# a fresh run into a folder that holds outputs: the ways that are not a mistake (each its own
+# lmp run: a first run into the same folder, or one in a folder of its own)
+VALID += [
+    deck_case("valid-continue-over-a-run", "valve deck with -var continue yes into a folder "
+              "that holds a run's outputs and its restart", None,
+              {"continue": "yes", "time": "0.0002"}, pre={"restart": "yes"}),
+    deck_case("valid-overwrite-a-run", "valve deck with -var overwrite yes into a folder that "
+              "holds a run's outputs", None, {"overwrite": "yes"}, pre={}),
+    deck_case("valid-empty-out", "valve deck, a fresh run into an existing empty folder", None,
+              {}, alone=True),
+]
+VALID[-3]["reason"] = ("a continued run appends to the outputs of the run that wrote the "
+                       "restart: they are its own")
+VALID[-2]["reason"] = ("the user says the outputs there may go (make run, analysis.sweep, "
+                       "analysis.valve_job's first piece and the benchmarks say so of their "
+                       "own folders)")
+VALID[-1]["reason"] = "nothing there to overwrite (the deck needs the folder to exist)"
 
 
 # ------------------------------------------------------------------------------------------
@@ -302,8 +328,11 @@ def deck_batches(cases):
 
 
 def run_deck_batch(batch, tmp, tiny_geom, lmp=None, plugin=None, nprocs=1):
-    """Runs the batch's deck with all its -var in folder tmp; returns (rc, output)."""
-    os.makedirs(tmp, exist_ok=True)
+    """Runs the batch's deck with all its -var in folder tmp, emptied first (the folder is
+    the batch's: a case finds there only what its own first run wrote); returns (rc,
+    output)."""
+    shutil.rmtree(tmp, ignore_errors=True)
+    os.makedirs(tmp)
     deck = batch[0]["deck"]
     variables = {"out": tmp}
     if deck == VALVE:
@@ -336,7 +365,8 @@ def tool_fixtures(root, tiny_geom, lmp=None, plugin=None):
     if not os.path.isfile(os.path.join(fx["RUN0"], "valve.dump")):
         os.makedirs(fx["RUN0"], exist_ok=True)
         driver.run(os.path.join(ROOT, VALVE), dict(VALVE_VARS, geom=tiny_geom, time="0.001",
-                                                   nframes=4, nrows=10, out=fx["RUN0"]),
+                                                   nframes=4, nrows=10, out=fx["RUN0"],
+                                                   overwrite="yes"),    # the fixture's own
                    cwd=fx["RUN0"], timeout=300, lmp=lmp, plugin=plugin)
     if not os.path.isfile(os.path.join(fx["OTHER_SEED"], "valve.json")):
         scenes.generate(fx["OTHER_SEED"], "tiny", seed=2, png=False)

@@ -110,10 +110,14 @@ def test_var_check_speaks_once_on_two_ranks(plugin_built, tiny_geometry, tmp_pat
 def test_valid_deck_vars_run_and_the_record_says_what_was_used(plugin_built, tiny_geometry,
                                                                tmp_path):
     cases = [c for c in door_cases.VALID if c["kind"] == "deck"]
-    rc, out = door_cases.run_deck_batch(cases, str(tmp_path), tiny_geometry, lmp=LMP,
-                                        plugin=PLUGIN)
-    assert ran_through(rc, out), out[-3000:]
-    with open(tmp_path / "valve_run.txt") as fh:
+    # in batches as the error cases: those with a first run into their folder run alone
+    for k, batch in enumerate(door_cases.deck_batches(cases)):
+        rc, out = door_cases.run_deck_batch(batch, str(tmp_path / f"b{k}"), tiny_geometry,
+                                            lmp=LMP, plugin=PLUGIN)
+        assert ran_through(rc, out), ([c["id"] for c in batch], out[-3000:])
+    first = door_cases.deck_batches(cases)[0]
+    assert {"valid-dt-given", "valid-word-of-a-number"} <= {c["id"] for c in first}
+    with open(tmp_path / "b0" / "valve_run.txt") as fh:
         rec = dict(line.split(" ", 1) for line in fh.read().splitlines())
     # dt given: no cfl rule; one spring step at tiny: no sub-cycling
     assert rec["dt_rule"] == "user" and rec["cfl"] == "none" and rec["subcycle"] == "none", rec
