@@ -128,7 +128,8 @@ def cycles(out, cell=CELL_DEFAULT, quiet=True):
     s = read_series(out)
     if "Q1" not in s:
         raise ValueError(f"{out}/valve_thermo.txt has no Q1, Q2 columns (a run of an older "
-                         f"deck): run it again with inputs/valve.in")
+                         f"deck): run it again with inputs/valve.in (-var overwrite yes "
+                         f"to replace that run in {out})")
     T, dx, dt = float(rec["period"]), scene.dx, float(rec["dt"])
     t, q = s["time"], s["Q"]
     w = np.gradient(t)
