@@ -29,9 +29,15 @@ from concurrent.futures import ThreadPoolExecutor
 
 from analysis import valve_cycles
 from analysis.cli import pair_option, write_rows
+from analysis.run_record import read_run_record
 from dmpvalve.paths import ROOT
 from geometry import scene as scenes
 
+# Table 1's "max velocity in the valve", read from the paper's velocity field (Figure 3)
+FIELD_SPEED_PAPER = 0.04
+# the speed grows as F^0.94 at small (doc/scaling.md, "Force and leaflet damping over a full
+# cycle": 0.047, 0.096, 0.184 m/s at F_calib 0.2, 0.5, 1)
+SPEED_EXPONENT = 0.94
 READINGS = {"viscous": {"damping_leaf": "viscous", "damping_flex": "viscous"},
             "bond": {"damping_leaf": "bond", "damping_flex": "bond"},
             "mixed": {"damping_leaf": "bond", "damping_flex": "viscous"}}
@@ -75,6 +81,20 @@ def save_case(run, dest):
             fh.write(text)
 
 
+def calibration(folder, target=FIELD_SPEED_PAPER, exponent=SPEED_EXPONENT):
+    """F_calib that gives the field speed `target` (m/s), from a run at another force: its
+    largest field speed (valve_frames.csv) and F over Table 1's (its record and scene),
+    scaled by speed ~ F^exponent. Returns (F_calib of the run, its field speed, at time,
+    F_calib for the target)."""
+    rec = read_run_record(folder)
+    scene = valve_cycles.run_scene_or_default(rec, folder)
+    fr = valve_cycles.frames(folder, scene, float(rec["dt"]))
+    k = int(fr["field_speed"].argmax())
+    F_calib = float(rec["F"]) / scene.F_table1
+    fs = float(fr["field_speed"][k])
+    return F_calib, fs, float(fr["time"][k]), F_calib * (target / fs) ** (1.0 / exponent)
+
+
 def table(args):
     rows = []
     for case in args.cases:
@@ -107,6 +127,9 @@ def parse_args(argv=None):
     ap.add_argument("--out", help="run folders [results/damping-PRESET]")
     ap.add_argument("--save", help="series folders [bench/results/valve/damping-PRESET]")
     ap.add_argument("--from-saved", action="store_true", help="the table from --save alone")
+    ap.add_argument("--calibrate", nargs="+", metavar="FOLDER",
+                    help="only print, for each run folder (or saved series), the F_calib that "
+                         f"gives a field speed of {FIELD_SPEED_PAPER:g} m/s")
     a = ap.parse_args(argv)
     a.out = a.out or os.path.join(ROOT, "results", f"damping-{a.preset}")
     a.save = a.save or os.path.join(ROOT, "bench", "results", "valve", f"damping-{a.preset}")
@@ -122,6 +145,13 @@ def parse_args(argv=None):
 
 def main(argv=None):
     args = parse_args(argv)
+    if args.calibrate:
+        print("| run | F_calib | largest field speed (m/s) | at (s) | F_calib for "
+              f"{FIELD_SPEED_PAPER:g} m/s |\n|---|---|---|---|---|")
+        for folder in args.calibrate:
+            F_calib, fs, t, new = calibration(folder)
+            print(f"| {folder} | {F_calib:.3g} | {fs:.4g} | {t:.3g} | {new:.3g} |")
+        return
     if not args.from_saved:
         sc = scenes.ensure(args.preset, seed=args.seed, quiet=True)
         with ThreadPoolExecutor(max_workers=args.jobs) as pool:

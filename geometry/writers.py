@@ -29,7 +29,7 @@ PARAM_VARS = [
     ("gamma_leaf", "index", "fix viscous damping of the leaflets: 0.1 kg/s * dx/dx_ref (kg/s)"),
     ("gamma_bond_flex", "index", "dashpot of each flexible-wall spring (bond_style dmp/spring): 1 kg/s * Kb_flex_scale (kg/s)"),
     ("gamma_bond_leaf", "index", "dashpot of each leaflet spring (bond_style dmp/spring): 0.1 kg/s * Kb_leaf_scale (kg/s)"),
-    ("F_contract", "index", "contraction force per particle: F_calib 0.008 N * dx/1e-4 (N per metre)"),
+    ("F_contract", "index", "contraction force per particle: F_calib * 0.008 N * dx/1e-4 (N per metre)"),
     ("period", "index", "contraction cycle (s): section 1 first half, section 2 second"),
     ("yaxis", "equal", "y of the channel axis (m)"),
     ("Lx", "equal", "period of the scene in x = box length (m)"),

@@ -99,3 +99,13 @@ def test_the_damping_study_redoes_its_table_from_saved_series(tmp_path, tiny):
     assert (save / "cycles.csv").read_text().count("\n") == 3
     with pytest.raises(SystemExit):
         vd.parse_args(["--cases", "mixed", "--F-calib", "bond=0.3"])
+
+
+def test_F_calib_for_the_paper_field_speed(tmp_path, tiny):
+    from bench import valve_damping as vd
+    made_up_run(tmp_path, tiny)
+    with open(tmp_path / "valve_run.txt", "a") as fh:
+        fh.write(f"F {0.2 * tiny.F_table1!r}\n")
+    F_calib, fs, t, new = vd.calibration(str(tmp_path))
+    assert F_calib == pytest.approx(0.2) and fs == pytest.approx(0.03) and t == pytest.approx(0.5)
+    assert new == pytest.approx(0.2 * (0.04 / 0.03) ** (1 / 0.94))
