@@ -68,11 +68,14 @@ set(DMP_LAMMPS_DEFS LAMMPS_${_sizes} OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX
 add_library(dmpvalve_styles OBJECT
   src-plugin/dmpvalve_plugin.cpp
   src-plugin/dmp_sph_state.cpp
+  src-plugin/dmp_input_checks.cpp
+  src-plugin/dmp_restart_checks.cpp
   src-plugin/dmp_wall_mirror.cpp
   src-plugin/pair_dmp_sph.cpp
   src-plugin/pair_dmp_lj42.cpp
   src-plugin/pair_dmp_fsi.cpp
   src-plugin/fix_dmp_sph.cpp
+  src-plugin/fix_dmp_sph_checks.cpp
   src-plugin/fix_dmp_contract.cpp
   src-plugin/fix_dmp_lsm.cpp
   src-plugin/bond_dmp_spring.cpp)

@@ -20,7 +20,8 @@
 
 #include "fix_dmp_contract.h"
 
-#include "dmp_sph_state.h"
+#include "dmp_input_checks.h"
+#include "dmp_restart_checks.h"
 
 #include "atom.h"
 #include "comm.h"

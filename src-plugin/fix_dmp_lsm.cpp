@@ -40,7 +40,7 @@
 #include "bond_dmp_spring.h"
 #include "comm.h"
 #include "dmp_compat.h"
-#include "dmp_sph_state.h"
+#include "dmp_input_checks.h"
 #include "domain.h"
 #include "error.h"
 #include "force.h"

@@ -50,6 +50,10 @@ class FixDMPSPH : public Fix {
   bool is_stationary() const { return stationary; }
 
  protected:
+  // the values of the keywords, in the order of their lists in the constructor
+  enum { VEST_INIT, VEST_KEEP };
+  enum { DENSITY_PREDICT, DENSITY_HALFSTEP };
+  enum { DTLIMIT_ERROR, DTLIMIT_WARN, DTLIMIT_NONE };
   int stationary;     // 1: density only, x and v stay
   int vest_mode;      // VEST_INIT or VEST_KEEP
   int vest_ready;     // vest holds a valid estimate (set once, kept by restarts)
@@ -99,12 +103,15 @@ class FixDMPSPH : public Fix {
   std::vector<std::string> restart_ids;    // dmp/sph entries of a restart file read before us
 
   int keyword_choice(int narg, char **arg, int iarg, std::initializer_list<const char *> names);
+
+  // the checks (fix_dmp_sph_checks.cpp)
   void find_pair_limits();
   void check_timestep(double vmax);
   void check_state(int at_start);
   void check_integrators();
   void check_group_types();
   void check_respa_level();
+  void check_initial_density();
 };
 
 }    // namespace LAMMPS_NS

@@ -19,6 +19,7 @@
 
 #include "pair_dmp_fsi.h"
 
+#include "dmp_input_checks.h"
 #include "dmp_pair_restart.h"
 #include "dmp_sph_kernel.h"
 #include "dmp_wall_mirror.h"

@@ -30,6 +30,7 @@
 #include "pair_dmp_sph.h"
 
 #include "dmp_compat.h"
+#include "dmp_input_checks.h"
 #include "dmp_pair_restart.h"
 #include "dmp_sph_kernel.h"
 #include "dmp_wall_mirror.h"
