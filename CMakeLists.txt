@@ -70,8 +70,14 @@ add_library(dmpvalve_styles OBJECT
   src-plugin/dmp_sph_state.cpp
   src-plugin/dmp_input_checks.cpp
   src-plugin/dmp_restart_checks.cpp
+  src-plugin/dmp_sph_prune.cpp
   src-plugin/dmp_wall_mirror.cpp
   src-plugin/pair_dmp_sph.cpp
+  src-plugin/pair_dmp_sph_checks.cpp
+  src-plugin/pair_dmp_sph_pack.cpp
+  src-plugin/pair_dmp_sph_simd.cpp
+  src-plugin/pair_dmp_sph_loop.cpp
+  src-plugin/pair_dmp_sph_avx.cpp
   src-plugin/pair_dmp_lj42.cpp
   src-plugin/pair_dmp_fsi.cpp
   src-plugin/fix_dmp_sph.cpp

@@ -5,6 +5,15 @@
    Tait equation of state, Morris viscosity and the continuity equation
    (Baksamawi et al. 2021, section 2.1.1; Morris, Fox & Zhu 1997).
    Doc: doc/pair_dmp_sph.md
+
+   The style is in pair_dmp_sph.cpp (settings, coefficients, init, restart
+   and data files, the dispatch of compute); its jobs each in a file:
+   pair_dmp_sph_checks.cpp (the input checks), pair_dmp_sph_pack.cpp (the
+   per-step records, dmp_sph_records.h), dmp_sph_prune.* (the pruned
+   neighbour list), pair_dmp_sph_simd.cpp (which copy of the loop a CPU
+   runs), pair_dmp_sph_loop.h (the loop and the kernel tables), and the
+   copies per instruction set: pair_dmp_sph_loop.cpp (baseline x86-64) and
+   pair_dmp_sph_avx.cpp (AVX2 and AVX-512, the four-pair loop).
 ------------------------------------------------------------------------- */
 
 #ifdef PAIR_CLASS
@@ -16,14 +25,24 @@ PairStyle(dmp/sph,PairDMPSPH);
 #ifndef DMP_PAIR_DMP_SPH_H
 #define DMP_PAIR_DMP_SPH_H
 
+#include "dmp_sph_prune.h"
 #include "dmp_wall_mirror.h"
 
 #include <vector>
 
 namespace LAMMPS_NS {
+namespace DMP {
+  // the compiled loops of one instruction set, for the kernel tables (pair_dmp_sph_loop.h)
+  template <int ISA> struct SPHLoopCopy;
+}    // namespace DMP
 
 class PairDMPSPH : public DMP::NoSlipPair {
  public:
+  // the copies of the pair loop, by instruction set ('simd auto|baseline|avx2|avx512')
+  enum { SIMD_AUTO, SIMD_BASELINE, SIMD_AVX2, SIMD_AVX512 };
+  // one compiled pair loop, its template parameters fixed
+  typedef void (PairDMPSPH::*Kernel)();
+
   PairDMPSPH(class LAMMPS *);
   ~PairDMPSPH() override;
 
@@ -62,37 +81,24 @@ class PairDMPSPH : public DMP::NoSlipPair {
   double **core_rc, **core_w2;        // per type pair: rc and (c0/h)^2 (0: no core)
   double uni_core_rc, uni_core_w2;    // their common values when uniform
 
-  // which compiled copy of the pair loop runs: the one for the baseline
-  // x86-64 the plugin is built for, or one for a newer instruction set,
-  // chosen per rank at init (simd_request from 'simd auto|baseline|avx2|avx512')
-  enum { SIMD_AUTO, SIMD_BASELINE, SIMD_AVX2, SIMD_AVX512 };
+  // which compiled copy of the pair loop runs (pair_dmp_sph_simd.cpp): the one for the
+  // baseline x86-64 the plugin is built for, or one for a newer instruction set, chosen
+  // per rank at init (simd_request from 'simd auto|baseline|avx2|avx512')
   int simd_request, simd_path;
-  int simd_logged;    // the choice was logged since the last pair_style line
+  int simd_logged;          // the choice was logged since the last pair_style line
+  const Kernel *kernels;    // simd_path's table of compiled loops, indexed by DMP::sph_kernel_key()
 
-  // the inner list: LAMMPS's half list pruned to the pairs closer than h + prune_delta. It
-  // is pruned again when LAMMPS rebuilds its list or any atom (owned or ghost) has moved
-  // PRUNE_MOVE prune_delta since, before a pair left out could come within h: the loop
-  // then sees every interacting pair in LAMMPS's order, and the forces are bit for bit
-  // those of the full list (pair_style keyword 'prune', doc/pair_dmp_sph.md)
-  double prune_frac;             // prune_delta / (smallest h); 0: the full list
-  double prune_delta;            // set in setup(); 0 when off or not below the skin
-  int **prune_firstneigh;        // per atom i of the list, as LAMMPS's firstneigh
-  int *prune_numneigh;           // ... and numneigh
-  int *prune_pairs;              // storage of the pruned j's (with LAMMPS's special bits)
-  double *prune_x;               // positions at the last prune, owned + ghost
-  double prune_movedsq;          // largest squared displacement since, found when packing
-  int nmax_prune, nall_prune;    // atoms the per-atom arrays hold; owned + ghost at the prune
-  bigint nmax_prune_pairs;       // j's prune_pairs holds
-  bigint prune_ncalls;           // neighbor->ncalls at the last prune (-1: none yet)
-  double prune_stats[5];         // prunes, kept, in LAMMPS's list, paired, in the core (pvector)
-  int paired_warned;             // this run's warning about paired particles was given
+  // the inner list: LAMMPS's half list pruned to the pairs closer than h + a margin
+  // (pair_style keyword 'prune', dmp_sph_prune.h)
+  double prune_frac;    // the margin / (smallest h); 0: the full list
+  DMP::SPHPrunedList prune;
 
-  // per-atom packed copy of what the pair loop reads (owned + ghost),
+  // per-atom packed copy of what the pair loop reads (owned + ghost, dmp_sph_records.h),
   // refreshed once per step so the inner loop touches one cache line per j
   double *packed;
   int nmax_packed;
 
-  // input checks (once per run, off the step loop)
+  // input checks (once per run, off the step loop; pair_dmp_sph_checks.cpp)
   int **computed;                          // init_one(i, j) was called this init: the pair is ours
   std::vector<double> mass_lo, mass_hi;    // per type: smallest and largest particle mass
 
@@ -101,13 +107,19 @@ class PairDMPSPH : public DMP::NoSlipPair {
   void unpack_reverse_own(int, int *, double *) override;
 
   void allocate();
+
+  // per step, before the loop (pair_dmp_sph_pack.cpp)
   void prepare_step();
   template <int DIM, int MIRROR>
   bool pack_records(int nall, double **uvisc, const double *prune_at);
-  bool prune_same_atoms() const;
-  bool prune_is_stale() const;
-  void prune_list();
+
+  // the copy of the loop (pair_dmp_sph_simd.cpp)
   void choose_simd_path();
+  static int simd_from_name(const char *name);
+  static const char *simd_name(int path);
+
+  // the loops (pair_dmp_sph_loop.h; the copies in pair_dmp_sph_loop.cpp and
+  // pair_dmp_sph_avx.cpp), each template parameter a bit of DMP::sph_kernel_key()
   struct LoopData {
     double **f;
     double *drho;
@@ -119,12 +131,15 @@ class PairDMPSPH : public DMP::NoSlipPair {
     int *const *firstneigh;
   };
   LoopData loop_data() const;
-  template <int DIM, int NEWTON, int UNIFORM, int MIRROR> void eval_path(bool, bool);
-  template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG, int CORE> void eval_isa();
+  template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG, int CORE>
+  void eval_baseline();
   template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG, int CORE> void eval_avx2();
   template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG, int CORE> void eval_avx512();
   template <int DIM, int NEWTON, int UNIFORM, int MIRROR, int EVFLAG, int CORE> void eval_body();
   template <int NEWTON, int MIRROR, int CORE> void eval_pairs4();
+  template <int ISA> friend struct DMP::SPHLoopCopy;
+
+  // input checks (pair_dmp_sph_checks.cpp)
   void report_bad_density();
   void check_overlaps();
   void find_type_masses();
