@@ -108,7 +108,8 @@ def _positive(p, names, allow_zero=False):
                                 f"give a {need} value (SI units)")
 
 
-# h in particle spacings that pair_style dmp/sph accepts (pair_dmp_sph.cpp, H_MIN/MAX_SPACINGS)
+# h in particle spacings that pair_style dmp/sph accepts (H_MIN/MAX_SPACINGS,
+# src-plugin/pair_dmp_sph_checks.cpp)
 H_OVER_DX_RANGE = (1.2, 10.0)
 
 
