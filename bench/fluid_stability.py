@@ -8,7 +8,7 @@ Each variant is a small 2D deck at the valve's fluid (dx of the preset, h = 2.5 
 10 m/s, mu = 0.0035 Pa s, rho0 = 1056 kg/m^3) started from a lattice with small random
 displacements and velocities, no forcing: a periodic box, or a channel between three
 layers of stationary wall particles (noslip mirror or plain), with fix dmp/sph's density
-rule (predict, halfstep), the core, or sticky particles (dmp/lj42, the valve's 10%).
+rule (predict, halfstep, ab2), the core, or sticky particles (dmp/lj42, the valve's 10%).
 Every run is one LAMMPS process on one rank. A variant's growth rate sigma (1/s) is the
 slope of ln sqrt(KE) over the second half of the run (or up to where the fix's check
 stopped it, or to where its density deviation first passes 1%, the end of the linear
@@ -42,6 +42,9 @@ FLUID = {"hfac": 2.5, "c0": 10.0, "mu": 0.0035, "rho0": 1056.0}
 VARIANTS = {
     "box": {},
     "box-halfstep": {"density": "halfstep"},
+    # fix dmp/sph's Adams-Bashforth density predictor, the remedy
+    "box-ab2": {"density": "ab2"},
+    "channel-ab2": {"geometry": "channel", "noslip": "mirror", "density": "ab2"},
     "box-core": {"core": "0.1"},
     "box-sticky": {"sticky": 0.1},
     "channel-mirror": {"geometry": "channel", "noslip": "mirror"},

@@ -53,9 +53,9 @@ using namespace FixConst;
 FixDMPSPH::FixDMPSPH(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), stationary(0), vest_mode(VEST_INIT), vest_ready(0),
     density(DENSITY_PREDICT), check_every(100), maxdev(0.5), dtlimit(DTLIMIT_ERROR),
-    drho_old(nullptr), dtv(0.0), dtf(0.0), pair_rho0(nullptr), h_crit(0.0), c_crit(0.0),
-    hv_crit(0.0), nu_crit(0.0), iv_crit(0), jv_crit(0), dt_warned(0), nlevels_respa(0),
-    step_respa(nullptr)
+    drho_old(nullptr), dtv(0.0), dtf(0.0), pair_rho0(nullptr), pair_c0(nullptr), h_crit(0.0),
+    c_crit(0.0), hv_crit(0.0), nu_crit(0.0), nu_ac(0.0), iv_crit(0), jv_crit(0), dt_warned(0),
+    nlevels_respa(0), step_respa(nullptr)
 {
   body_force = 0;
   fbody[0] = fbody[1] = fbody[2] = 0.0;
@@ -71,7 +71,7 @@ FixDMPSPH::FixDMPSPH(LAMMPS *lmp, int narg, char **arg) :
       vest_mode = keyword_choice(narg, arg, iarg, {"init", "keep"});    // VEST_INIT, _KEEP
       iarg += 2;
     } else if (strcmp(arg[iarg], "density") == 0) {
-      density = keyword_choice(narg, arg, iarg, {"predict", "halfstep"});
+      density = keyword_choice(narg, arg, iarg, {"predict", "halfstep", "ab2"});
       iarg += 2;
     } else if (strcmp(arg[iarg], "check") == 0) {
       if (iarg + 2 > narg)
@@ -124,7 +124,7 @@ FixDMPSPH::FixDMPSPH(LAMMPS *lmp, int narg, char **arg) :
     } else
       error->all(FLERR,
                  "fix {} dmp/sph: unknown keyword '{}'; the keywords are 'stationary', "
-                 "'vest init|keep', 'density predict|halfstep', 'check N', 'maxdev X', "
+                 "'vest init|keep', 'density predict|halfstep|ab2', 'check N', 'maxdev X', "
                  "'dtlimit error|warn|none', 'force FX FY FZ' and 'inner GROUP'",
                  id, arg[iarg]);
   }
@@ -243,6 +243,7 @@ void FixDMPSPH::init()
   check_group_types();
   check_respa_level();
   check_timestep(0.0);
+  check_scheme_limit();
 }
 
 /* ----------------------------------------------------------------------
@@ -328,6 +329,22 @@ void FixDMPSPH::final_integrate()
 void FixDMPSPH::setup(int /*vflag*/)
 {
   if (body_force) add_body_force();
+  if (density == DENSITY_AB2) start_ab2_history();
+}
+
+/* ----------------------------------------------------------------------
+   density ab2: the rate of "the step before" at the start of a run is the
+   rate of the setup force call, so the first step predicts as 'predict'
+   does (drho_old is not in restart files, and atoms may have been added or
+   changed between runs)
+------------------------------------------------------------------------- */
+
+void FixDMPSPH::start_ab2_history()
+{
+  const double *drho = DMP::state_drho(atom, state);
+  const int *mask = atom->mask;
+  for (int i = 0; i < atom->nlocal; i++)
+    if (mask[i] & groupbit) drho_old[i] = drho[i];
 }
 
 // what fix addforce and then fix enforce2d do to atom i in post_force
@@ -404,18 +421,20 @@ void FixDMPSPH::final_integrate_respa(int ilevel, int /*iloop*/)
 
 double FixDMPSPH::density_begin_step(double dt) const
 {
-  return (density == DENSITY_PREDICT) ? dt : 0.5 * dt;
+  return (density == DENSITY_HALFSTEP) ? 0.5 * dt : dt;
 }
 
 inline void FixDMPSPH::density_begin_atom(int i, double *rho, const double *drho, double dtrho)
 {
+  // ab2: drho_old still holds the rate of the step before (Adams-Bashforth's predictor)
+  const double rate = (density == DENSITY_AB2) ? 1.5 * drho[i] - 0.5 * drho_old[i] : drho[i];
   drho_old[i] = drho[i];
-  rho[i] += dtrho * drho[i];
+  rho[i] += dtrho * rate;
 }
 
 inline void FixDMPSPH::density_end_atom(int i, double *rho, const double *drho, double half) const
 {
-  rho[i] += (density == DENSITY_PREDICT) ? half * (drho[i] - drho_old[i]) : half * drho[i];
+  rho[i] += (density == DENSITY_HALFSTEP) ? half * drho[i] : half * (drho[i] - drho_old[i]);
 }
 
 void FixDMPSPH::density_begin(double dt)

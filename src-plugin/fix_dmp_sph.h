@@ -52,12 +52,12 @@ class FixDMPSPH : public Fix {
  protected:
   // the values of the keywords, in the order of their lists in the constructor
   enum { VEST_INIT, VEST_KEEP };
-  enum { DENSITY_PREDICT, DENSITY_HALFSTEP };
+  enum { DENSITY_PREDICT, DENSITY_HALFSTEP, DENSITY_AB2 };
   enum { DTLIMIT_ERROR, DTLIMIT_WARN, DTLIMIT_NONE };
   int stationary;     // 1: density only, x and v stay
   int vest_mode;      // VEST_INIT or VEST_KEEP
   int vest_ready;     // vest holds a valid estimate (set once, kept by restarts)
-  int density;        // DENSITY_PREDICT or DENSITY_HALFSTEP
+  int density;        // DENSITY_PREDICT, DENSITY_HALFSTEP or DENSITY_AB2
   int check_every;    // stability checks every N steps (0: none)
   double maxdev;      // largest |rho/rho0 - 1| tolerated by the checks
   int dtlimit;        // DTLIMIT_ERROR, _WARN or _NONE: what a dt above the acoustic limit gets
@@ -67,8 +67,10 @@ class FixDMPSPH : public Fix {
   double dtv, dtf;
   DMP::SPHStateIndex state;
   double *pair_rho0;          // rest density per type of pair dmp/sph (nullptr: none)
+  double *pair_c0;            // its sound speed per type
   double h_crit, c_crit;      // h and c0 of the dmp/sph pair with the smallest h/c0
   double hv_crit, nu_crit;    // h and mu/rho0 of the dmp/sph pair with the smallest h^2/nu
+  double nu_ac;               // the smallest mu/rho0 of the pairs with h/c0 = h_crit/c_crit
   int iv_crit, jv_crit;       // its types
   int dt_warned;
   int nlevels_respa;     // run_style respa levels (0: verlet)
@@ -96,6 +98,7 @@ class FixDMPSPH : public Fix {
   template <int DIM, int VEST, int BODY, int INNER, int DENS>
   void kick_dim(double dthalf, double dtdrift, double dtdrift_out, double dtdens);
   void add_body_force();
+  void start_ab2_history();
   void check_inner_forces(int ilevel);
   void body_force_on(double *fi, double *vi, int dim) const;    // atom i's rows of f and v
 
@@ -107,6 +110,8 @@ class FixDMPSPH : public Fix {
   // the checks (fix_dmp_sph_checks.cpp)
   void find_pair_limits();
   void check_timestep(double vmax);
+  double scheme_cfl_limit() const;
+  void check_scheme_limit();
   void check_state(int at_start);
   void check_integrators();
   void check_group_types();

@@ -5,7 +5,8 @@
    with an error that names the fix, the bad value and the fix for it.
    At init: no atom integrated twice, only SPH types in a moving fix's
    group, dmp/sph on respa's outer level, and the time step against the
-   acoustic and viscous limits of pair dmp/sph. At a run's start and every
+   acoustic and viscous limits of pair dmp/sph, and a warning above the
+   density rule's own stable step. At a run's start and every
    'check' steps: positive and finite densities near rho0, finite
    positions and velocities, the time step at the largest speed, and under
    respa with 'inner' no force on an atom outside the inner group.
@@ -41,6 +42,19 @@ static constexpr double CFL_MAX = 0.25;
 // nu = 1e-6 m^2/s, c0 small enough for the acoustic rule not to bind): stable at 1.6 times
 // the decks' 0.125 (h/2)^2/nu = 0.03125 h^2/nu, unstable from 1.7 times; 0.05 is 1.6 times
 static constexpr double VISC_MAX = 0.05;
+
+// The largest stable dt c0/h of each density rule for a fluid at rest, with X = nu/(c0 h)
+// (doc/fix_dmp_sph.md, "Acoustic stability"): the rule's growth of the kernel-scale sound
+// waves per step against what the viscosity takes out. predict gains ~0.26 (omega dt)^4 a
+// step, stable below 0.95 X^(1/3) (0.053 at the valve's tiny preset, 0.106 at the paper's
+// dx); halfstep ~(omega dt)^2/4, below 2 X; ab2 loses energy up to 0.386 whatever X. The
+// lattice analysis of bench/fluid_stability.py gives 0.93-0.97 X^(1/3) and 1.99-2.03 X
+// for h = 2-3 dx; the periodic box at dx = 8e-4 m grows as it predicts (16.9 1/s measured
+// at 0.1 h/c0 against 16.5, 505 against 499 with halfstep) and, with ab2, runs at 0.25 and
+// blows up at 0.3: ab2's limit is the measured 0.25, the acoustic limit CFL_MAX
+static constexpr double PREDICT_CFL_COEF = 0.95;
+static constexpr double HALFSTEP_CFL_COEF = 2.0;
+static constexpr double AB2_CFL = 0.25;
 
 namespace {
 // the sub-styles of pair_style hybrid (protected in PairHybrid), through pointers to members
@@ -165,11 +179,13 @@ void FixDMPSPH::find_pair_limits()
   h_crit = c_crit = 0.0;
   hv_crit = nu_crit = 0.0;
   iv_crit = jv_crit = 0;
+  nu_ac = 0.0;
   Pair *pair = force->pair_match("dmp/sph", 0);
   if (!pair) return;
   int dim = 0;
   pair_rho0 = (double *) pair->extract("rho0", dim);
-  const auto *c0 = (double *) pair->extract("c0", dim);
+  pair_c0 = (double *) pair->extract("c0", dim);
+  const double *c0 = pair_c0;
   auto **cut = (double **) pair->extract("cut", dim);
   if (!pair_rho0 || !c0 || !cut) return;
   const int ntypes = atom->ntypes;
@@ -189,6 +205,9 @@ void FixDMPSPH::find_pair_limits()
       const double r0 = std::min(pair_rho0[i], pair_rho0[j]);
       if (!(cut[i][j] > 0.0) || !(r0 > 0.0) || !(mu[i][j] > 0.0)) continue;
       const double nu = mu[i][j] / r0;
+      // the density rules' limit: the least viscous pair of the acoustic rule's h/c0
+      const double c = std::max(pair_c0[i], pair_c0[j]);
+      if (cut[i][j] * c_crit == h_crit * c && (nu_ac == 0.0 || nu < nu_ac)) nu_ac = nu;
       if (nu_crit == 0.0 || cut[i][j] * cut[i][j] / nu < hv_crit * hv_crit / nu_crit) {
         hv_crit = cut[i][j];
         nu_crit = nu;
@@ -229,6 +248,38 @@ void FixDMPSPH::check_timestep(double vmax)
   if (dtlimit == DTLIMIT_ERROR) error->all(FLERR, msg);
   if (comm->me == 0 && !dt_warned) error->warning(FLERR, msg);
   dt_warned = 1;
+}
+
+/* ----------------------------------------------------------------------
+   at a run start: a warning when dt is above the stable step of the
+   density rule for the fluid of the pair with the smallest h/c0 (the
+   acoustic limit above is Courant's; the rules' own limits lie below it)
+------------------------------------------------------------------------- */
+
+double FixDMPSPH::scheme_cfl_limit() const
+{
+  const double x = nu_ac / (c_crit * h_crit);
+  if (density == DENSITY_HALFSTEP) return HALFSTEP_CFL_COEF * x;
+  if (density == DENSITY_AB2) return AB2_CFL;
+  return PREDICT_CFL_COEF * std::cbrt(x);
+}
+
+void FixDMPSPH::check_scheme_limit()
+{
+  // an inviscid pair (nu_ac 0) gives limit 0: predict and halfstep grow at any step
+  if (dtlimit == DTLIMIT_NONE || stationary || !(c_crit > 0.0)) return;
+  const double cfl = update->dt * c_crit / h_crit;
+  const double limit = scheme_cfl_limit();
+  if (cfl <= limit || comm->me != 0) return;
+  static const char *names[] = {"predict", "halfstep", "ab2"};
+  error->warning(FLERR,
+                 "fix {} dmp/sph: timestep {:.6g} is {:.4g} h/c0, above the stable step {:.4g} "
+                 "h/c0 of 'density {}' for this fluid (h = {:.6g}, c0 = {:.6g}, nu = {:.6g}): "
+                 "sound waves at the kernel scale will grow unless the flow damps them "
+                 "(doc/fix_dmp_sph.md, \"Acoustic stability\"); reduce the timestep below "
+                 "{:.6g}, or use 'density ab2' (measured stable to {} h/c0)",
+                 id, update->dt, cfl, limit, names[density], h_crit, c_crit, nu_ac,
+                 limit * h_crit / c_crit, AB2_CFL);
 }
 
 /* ----------------------------------------------------------------------

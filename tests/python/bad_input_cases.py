@@ -163,7 +163,7 @@ CASES = [
          "inner group 'nosuch' does not exist",
          {"fix": "fix sph fluid dmp/sph inner nosuch"}),
     case("fix-bad-density", "density mode that does not exist",
-         "density value 'exact' is not 'predict' or 'halfstep'",
+         "density value 'exact' is not 'predict', 'halfstep' or 'ab2'",
          {"fix": "fix sph fluid dmp/sph density exact"}),
     case("fix-negative-check", "negative stability-check interval",
          "check interval -5 must be >= 0", {"fix": "fix sph fluid dmp/sph check -5"}),

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from bench import fluid_stability as fs
+from conftest import run_lmp
 
 
 def growth_per_step(tau, density):
@@ -74,3 +75,26 @@ def test_bad_arguments_are_named(argv, words, capsys):
     with pytest.raises(SystemExit):
         fs.main(argv)
     assert words in capsys.readouterr().err
+
+
+def test_ab2_runs_where_predict_grows(plugin_built, tmp_path):
+    # at 0.2 h/c0 on the tiny preset's dx predict grows (~200 1/s) and ab2 decays
+    grows = fs.run_variant("box", 8e-4, 0.2, 0.03, str(tmp_path), n=12)
+    ab2 = fs.run_variant("box-ab2", 8e-4, 0.2, 0.03, str(tmp_path), n=12)
+    assert grows["sigma"] > 50, grows
+    assert ab2["sigma"] < 0 and ab2["amp_ratio"] < 1 and not ab2["stopped"], ab2
+
+
+@pytest.mark.parametrize("density, cfl, warns", [
+    ("predict", 0.1, True),      # above 0.95 (nu/(c0 h))^(1/3) = 0.052 at dx = 8e-4 m
+    ("predict", 0.04, False),
+    ("halfstep", 0.04, True),    # its limit is 2 nu/(c0 h) = 3.3e-4
+    ("ab2", 0.2, False),
+])
+def test_warning_above_the_rules_stable_step(plugin_built, tmp_path, density, cfl, warns):
+    spec = dict(fs.BASE, density=density)
+    path = tmp_path / "in.box"
+    path.write_text(fs.deck(spec, 8e-4, cfl, 1e-4, n=8, dump=str(tmp_path / "end.dump")))
+    out = run_lmp(str(path), cwd=str(tmp_path), timeout=120).stdout
+    said = "above the stable step" in out and f"of 'density {density}'" in out
+    assert said == warns, out[-3000:]
