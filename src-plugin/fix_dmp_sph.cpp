@@ -43,6 +43,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <string>
 
 using namespace LAMMPS_NS;
@@ -53,9 +54,9 @@ using namespace FixConst;
 FixDMPSPH::FixDMPSPH(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), stationary(0), vest_mode(VEST_INIT), vest_ready(0),
     density(DENSITY_PREDICT), check_every(100), maxdev(0.5), dtlimit(DTLIMIT_ERROR),
-    drho_old(nullptr), dtv(0.0), dtf(0.0), pair_rho0(nullptr), pair_c0(nullptr), h_crit(0.0),
-    c_crit(0.0), hv_crit(0.0), nu_crit(0.0), nu_ac(0.0), iv_crit(0), jv_crit(0), dt_warned(0),
-    nlevels_respa(0), step_respa(nullptr)
+    drho_old(nullptr), nmax_old(0), dtv(0.0), dtf(0.0), pair_rho0(nullptr), pair_c0(nullptr),
+    h_crit(0.0), c_crit(0.0), hv_crit(0.0), nu_crit(0.0), nu_ac(0.0), iv_crit(0), jv_crit(0),
+    dt_warned(0), nlevels_respa(0), step_respa(nullptr)
 {
   body_force = 0;
   fbody[0] = fbody[1] = fbody[2] = 0.0;
@@ -155,14 +156,20 @@ FixDMPSPH::FixDMPSPH(LAMMPS *lmp, int narg, char **arg) :
   // a restart file read before this fix: its dmp/sph entries must come back under their IDs
   restart_ids = DMP::restart_global_ids(lmp, "dmp/sph");
 
-  // drho_old lives from initial to final integrate, across atom migration
+  // drho_old lives from initial to final integrate, across atom migration (with ab2 from
+  // step to step, and in restart files)
   FixDMPSPH::grow_arrays(atom->nmax);
   atom->add_callback(Atom::GROW);
+  if (density == DENSITY_AB2) {
+    restart_peratom = 1;
+    atom->add_callback(Atom::RESTART);
+  }
 }
 
 FixDMPSPH::~FixDMPSPH()
 {
   atom->delete_callback(id, Atom::GROW);
+  if (restart_peratom) atom->delete_callback(id, Atom::RESTART);
   memory->destroy(drho_old);
 }
 
@@ -333,10 +340,11 @@ void FixDMPSPH::setup(int /*vflag*/)
 }
 
 /* ----------------------------------------------------------------------
-   density ab2: the rate of "the step before" at the start of a run is the
-   rate of the setup force call, so the first step predicts as 'predict'
-   does (drho_old is not in restart files, and atoms may have been added or
-   changed between runs)
+   density ab2: an atom without a rate of the step before (a new fix, an
+   atom created since, a restart file without this fix's values) takes the
+   rate of the setup force call, so its first step predicts as 'predict'
+   does; the others keep theirs, and a run split in two (or continued from
+   a restart file) is the same run bit for bit
 ------------------------------------------------------------------------- */
 
 void FixDMPSPH::start_ab2_history()
@@ -344,7 +352,7 @@ void FixDMPSPH::start_ab2_history()
   const double *drho = DMP::state_drho(atom, state);
   const int *mask = atom->mask;
   for (int i = 0; i < atom->nlocal; i++)
-    if (mask[i] & groupbit) drho_old[i] = drho[i];
+    if ((mask[i] & groupbit) && std::isnan(drho_old[i])) drho_old[i] = drho[i];
 }
 
 // what fix addforce and then fix enforce2d do to atom i in post_force
@@ -559,13 +567,47 @@ void FixDMPSPH::restart(char *buf)
 }
 
 /* ----------------------------------------------------------------------
-   per-atom drho_old: only meaningful inside a step, so it migrates with
-   its atom but needs no restart storage
+   per-atom drho_old: the rate at the start of the step, for the corrector
+   (from initial to final integrate) and, with ab2, for the next step's
+   predictor; it migrates with its atom. New slots hold NaN, "no history",
+   which start_ab2_history fills at the next run start
 ------------------------------------------------------------------------- */
 
 void FixDMPSPH::grow_arrays(int nmax)
 {
   memory->grow(drho_old, nmax, "fix_dmp_sph:drho_old");
+  for (int i = nmax_old; i < nmax; i++) drho_old[i] = std::numeric_limits<double>::quiet_NaN();
+  nmax_old = nmax;
+}
+
+/* ----------------------------------------------------------------------
+   density ab2: drho_old in restart files (restart_peratom), so that a run
+   continued from one predicts its first step as the uninterrupted run does
+------------------------------------------------------------------------- */
+
+int FixDMPSPH::pack_restart(int i, double *buf)
+{
+  buf[0] = 2;    // this fix's count, read by the fixes that unpack before it
+  buf[1] = drho_old[i];
+  return 2;
+}
+
+void FixDMPSPH::unpack_restart(int nlocal, int nth)
+{
+  double **extra = atom->extra;
+  int m = 0;
+  for (int k = 0; k < nth; k++) m += static_cast<int>(extra[nlocal][m]);
+  drho_old[nlocal] = extra[nlocal][m + 1];
+}
+
+int FixDMPSPH::maxsize_restart()
+{
+  return 2;
+}
+
+int FixDMPSPH::size_restart(int /*nlocal*/)
+{
+  return 2;
 }
 
 void FixDMPSPH::copy_arrays(int i, int j, int /*delflag*/)

@@ -45,6 +45,10 @@ class FixDMPSPH : public Fix {
   void copy_arrays(int, int, int) override;
   int pack_exchange(int, double *) override;
   int unpack_exchange(int, double *) override;
+  int pack_restart(int, double *) override;
+  void unpack_restart(int, int) override;
+  int maxsize_restart() override;
+  int size_restart(int) override;
   double memory_usage() override;
 
   bool is_stationary() const { return stationary; }
@@ -63,7 +67,8 @@ class FixDMPSPH : public Fix {
   int dtlimit;        // DTLIMIT_ERROR, _WARN or _NONE: what a dt above the acoustic limit gets
   int body_force;     // 'force FX FY FZ': a constant force on every atom of the group
   double fbody[3];
-  double *drho_old;    // drho at the start of the step, from initial to final integrate
+  double *drho_old;    // drho at the start of the step (ab2: also the next step's prev)
+  int nmax_old;        // drho_old's allocated length (new slots hold NaN: no history)
   double dtv, dtf;
   DMP::SPHStateIndex state;
   double *pair_rho0;          // rest density per type of pair dmp/sph (nullptr: none)

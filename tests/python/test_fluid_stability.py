@@ -98,3 +98,36 @@ def test_warning_above_the_rules_stable_step(plugin_built, tmp_path, density, cf
     out = run_lmp(str(path), cwd=str(tmp_path), timeout=120).stdout
     said = "above the stable step" in out and f"of 'density {density}'" in out
     assert said == warns, out[-3000:]
+
+
+def test_ab2_continues_from_a_restart_exactly(plugin_built, tmp_path):
+    # the rate of the step before travels in the restart file: 150 + write_restart + 150
+    # steps, and the same 150 again from the file, agree bit for bit (a run split in two is
+    # not one run bit for bit with any density rule: the second run sorts the atoms anew)
+    from analysis.dumps import read_dump
+    from conftest import ROOT
+    from sph_box import DUMP, FIXES, SETUP
+    fixes = FIXES.replace("dmp/sph stationary", "dmp/sph stationary density ab2")
+    fixes = fixes.replace("fix integrate fluid dmp/sph\n", "fix integrate fluid dmp/sph density ab2\n")
+    assert fixes.count("density ab2") == 2
+    (tmp_path / "split.in").write_text(
+        SETUP + fixes + f"run 150\nwrite_restart {tmp_path / 'mid.restart'}\nrun 150\n"
+        + DUMP.format(path=tmp_path / "split.dump"))
+    run_lmp(str(tmp_path / "split.in"))
+    (tmp_path / "resumed.in").write_text(
+        f"include {ROOT}/inputs/include/dmpvalve.in\nread_restart {tmp_path / 'mid.restart'}\n"
+        f"include {ROOT}/inputs/include/sph_state.in\n" + fixes + "run 150\n"
+        + DUMP.format(path=tmp_path / "resumed.dump"))
+    run_lmp(str(tmp_path / "resumed.in"))
+    # the same split run with new fixes for the second half (vest kept): no history there
+    refix = ("unfix integrate\nunfix walls\n"
+             + fixes.replace("density ab2\n", "density ab2 vest keep\n", 1))
+    (tmp_path / "fresh.in").write_text(
+        SETUP + fixes + "run 150\n" + refix + "run 150\n" + DUMP.format(path=tmp_path / "fresh.dump"))
+    run_lmp(str(tmp_path / "fresh.in"))
+    a, b = read_dump(tmp_path / "split.dump"), read_dump(tmp_path / "resumed.dump")
+    for key in ("x", "y", "vx", "vy", "d_rho", "d_drho"):
+        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+    # ... and that history is what the restart file carried: without it the run differs
+    c = read_dump(tmp_path / "fresh.dump")
+    assert np.abs(c["vx"] - a["vx"]).max() > 0
