@@ -668,7 +668,7 @@ TEST_F(PairDeathTest, FixUnknownKeyword)
   with_pair();
   EXPECT_LAMMPS_ERROR({"fix sph all dmp/sph bogus"},
                       "ERROR: fix sph dmp/sph: unknown keyword 'bogus'; the keywords are "
-                      "'stationary', 'vest init\\|keep', 'density predict\\|halfstep', "
+                      "'stationary', 'vest init\\|keep', 'density predict\\|halfstep\\|ab2', "
                       "'check N', 'maxdev X', 'dtlimit error\\|warn\\|none', 'force FX FY FZ' "
                       "and 'inner GROUP'");
 }
