@@ -343,8 +343,8 @@ void FixDMPSPH::setup(int /*vflag*/)
    density ab2: an atom without a rate of the step before (a new fix, an
    atom created since, a restart file without this fix's values) takes the
    rate of the setup force call, so its first step predicts as 'predict'
-   does; the others keep theirs, and a run split in two (or continued from
-   a restart file) is the same run bit for bit
+   does; the others keep theirs, so a run continued from a restart file is
+   the run split there, bit for bit
 ------------------------------------------------------------------------- */
 
 void FixDMPSPH::start_ab2_history()
