@@ -45,26 +45,37 @@ class FixDMPSPH : public Fix {
   void copy_arrays(int, int, int) override;
   int pack_exchange(int, double *) override;
   int unpack_exchange(int, double *) override;
+  int pack_restart(int, double *) override;
+  void unpack_restart(int, int) override;
+  int maxsize_restart() override;
+  int size_restart(int) override;
   double memory_usage() override;
 
   bool is_stationary() const { return stationary; }
 
  protected:
+  // the values of the keywords, in the order of their lists in the constructor
+  enum { VEST_INIT, VEST_KEEP };
+  enum { DENSITY_PREDICT, DENSITY_HALFSTEP, DENSITY_AB2 };
+  enum { DTLIMIT_ERROR, DTLIMIT_WARN, DTLIMIT_NONE };
   int stationary;     // 1: density only, x and v stay
   int vest_mode;      // VEST_INIT or VEST_KEEP
   int vest_ready;     // vest holds a valid estimate (set once, kept by restarts)
-  int density;        // DENSITY_PREDICT or DENSITY_HALFSTEP
+  int density;        // DENSITY_PREDICT, DENSITY_HALFSTEP or DENSITY_AB2
   int check_every;    // stability checks every N steps (0: none)
   double maxdev;      // largest |rho/rho0 - 1| tolerated by the checks
   int dtlimit;        // DTLIMIT_ERROR, _WARN or _NONE: what a dt above the acoustic limit gets
   int body_force;     // 'force FX FY FZ': a constant force on every atom of the group
   double fbody[3];
-  double *drho_old;    // drho at the start of the step, from initial to final integrate
+  double *drho_old;    // drho at the start of the step (ab2: also the next step's prev)
+  int nmax_old;        // drho_old's allocated length (new slots hold NaN: no history)
   double dtv, dtf;
   DMP::SPHStateIndex state;
   double *pair_rho0;          // rest density per type of pair dmp/sph (nullptr: none)
+  double *pair_c0;            // its sound speed per type
   double h_crit, c_crit;      // h and c0 of the dmp/sph pair with the smallest h/c0
   double hv_crit, nu_crit;    // h and mu/rho0 of the dmp/sph pair with the smallest h^2/nu
+  double nu_ac;               // the smallest mu/rho0 of the pairs with h/c0 = h_crit/c_crit
   int iv_crit, jv_crit;       // its types
   int dt_warned;
   int nlevels_respa;     // run_style respa levels (0: verlet)
@@ -92,6 +103,7 @@ class FixDMPSPH : public Fix {
   template <int DIM, int VEST, int BODY, int INNER, int DENS>
   void kick_dim(double dthalf, double dtdrift, double dtdrift_out, double dtdens);
   void add_body_force();
+  void start_ab2_history();
   void check_inner_forces(int ilevel);
   void body_force_on(double *fi, double *vi, int dim) const;    // atom i's rows of f and v
 
@@ -99,12 +111,17 @@ class FixDMPSPH : public Fix {
   std::vector<std::string> restart_ids;    // dmp/sph entries of a restart file read before us
 
   int keyword_choice(int narg, char **arg, int iarg, std::initializer_list<const char *> names);
+
+  // the checks (fix_dmp_sph_checks.cpp)
   void find_pair_limits();
   void check_timestep(double vmax);
+  double scheme_cfl_limit() const;
+  void check_scheme_limit();
   void check_state(int at_start);
   void check_integrators();
   void check_group_types();
   void check_respa_level();
+  void check_initial_density();
 };
 
 }    // namespace LAMMPS_NS

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from bench import fluid_stability as fs
+from conftest import run_lmp
 
 
 def growth_per_step(tau, density):
@@ -74,3 +75,59 @@ def test_bad_arguments_are_named(argv, words, capsys):
     with pytest.raises(SystemExit):
         fs.main(argv)
     assert words in capsys.readouterr().err
+
+
+def test_ab2_runs_where_predict_grows(plugin_built, tmp_path):
+    # at 0.2 h/c0 on the tiny preset's dx predict grows (~200 1/s) and ab2 decays
+    grows = fs.run_variant("box", 8e-4, 0.2, 0.03, str(tmp_path), n=12)
+    ab2 = fs.run_variant("box-ab2", 8e-4, 0.2, 0.03, str(tmp_path), n=12)
+    assert grows["sigma"] > 50, grows
+    assert ab2["sigma"] < 0 and ab2["amp_ratio"] < 1 and not ab2["stopped"], ab2
+
+
+@pytest.mark.parametrize("density, cfl, warns", [
+    ("predict", 0.1, True),      # above 0.95 (nu/(c0 h))^(1/3) = 0.052 at dx = 8e-4 m
+    ("predict", 0.04, False),
+    ("halfstep", 0.04, True),    # its limit is 2 nu/(c0 h) = 3.3e-4
+    ("ab2", 0.2, False),
+])
+def test_warning_above_the_rules_stable_step(plugin_built, tmp_path, density, cfl, warns):
+    spec = dict(fs.BASE, density=density)
+    path = tmp_path / "in.box"
+    path.write_text(fs.deck(spec, 8e-4, cfl, 1e-4, n=8, dump=str(tmp_path / "end.dump")))
+    out = run_lmp(str(path), cwd=str(tmp_path), timeout=120).stdout
+    said = "above the stable step" in out and f"of 'density {density}'" in out
+    assert said == warns, out[-3000:]
+
+
+def test_ab2_continues_from_a_restart_exactly(plugin_built, tmp_path):
+    # the rate of the step before travels in the restart file: 150 + write_restart + 150
+    # steps, and the same 150 again from the file, agree bit for bit (a run split in two is
+    # not one run bit for bit with any density rule: the second run sorts the atoms anew)
+    from analysis.dumps import read_dump
+    from conftest import ROOT
+    from sph_box import DUMP, FIXES, SETUP
+    fixes = FIXES.replace("dmp/sph stationary", "dmp/sph stationary density ab2")
+    fixes = fixes.replace("fix integrate fluid dmp/sph\n", "fix integrate fluid dmp/sph density ab2\n")
+    assert fixes.count("density ab2") == 2
+    (tmp_path / "split.in").write_text(
+        SETUP + fixes + f"run 150\nwrite_restart {tmp_path / 'mid.restart'}\nrun 150\n"
+        + DUMP.format(path=tmp_path / "split.dump"))
+    run_lmp(str(tmp_path / "split.in"))
+    (tmp_path / "resumed.in").write_text(
+        f"include {ROOT}/inputs/include/dmpvalve.in\nread_restart {tmp_path / 'mid.restart'}\n"
+        f"include {ROOT}/inputs/include/sph_state.in\n" + fixes + "run 150\n"
+        + DUMP.format(path=tmp_path / "resumed.dump"))
+    run_lmp(str(tmp_path / "resumed.in"))
+    # the same split run with new fixes for the second half (vest kept): no history there
+    refix = ("unfix integrate\nunfix walls\n"
+             + fixes.replace("density ab2\n", "density ab2 vest keep\n", 1))
+    (tmp_path / "fresh.in").write_text(
+        SETUP + fixes + "run 150\n" + refix + "run 150\n" + DUMP.format(path=tmp_path / "fresh.dump"))
+    run_lmp(str(tmp_path / "fresh.in"))
+    a, b = read_dump(tmp_path / "split.dump"), read_dump(tmp_path / "resumed.dump")
+    for key in ("x", "y", "vx", "vy", "d_rho", "d_drho"):
+        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+    # ... and that history is what the restart file carried: without it the run differs
+    c = read_dump(tmp_path / "fresh.dump")
+    assert np.abs(c["vx"] - a["vx"]).max() > 0
