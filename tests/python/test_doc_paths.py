@@ -42,7 +42,7 @@ def machine_paths(text):
 def test_finder_sees_machine_folders():
     assert machine_paths(f"run it from {ROOT}/inputs") == [(1, ROOT)]
     assert [n for n, _ in machine_paths("x\n`cd /tmp/x && lmp`")] == [2]
-    assert [n for n, _ in machine_paths("-var out=/work/main/results")] == [1]
+    assert [n for n, _ in machine_paths("-var out=/home/someone/dmpvalve/results")] == [1]
     # the cache under ~, paths relative to the checkout, system programs: fine
     assert machine_paths("~/.cache/dmpvalve/lammps-peer results/valve /usr/bin/python3 "
                          "inputs/tmp/x $TMPDIR/x") == []
