@@ -66,6 +66,23 @@ def field_speed(x, y, vx, vy, cell, dx, mask=None):
     return float(speed.max()), float(np.hypot(vx, vy).max()), int(full.sum())
 
 
+def check_cell(cell, dx):
+    """A cell of at least 2 dx, else ValueError naming the option."""
+    if cell < 2 * dx:
+        raise ValueError(f"--cell {cell:g} m is under 2 dx = {2 * dx:g} m: a cell would "
+                         f"hold a handful of particles; give {CELL_DEFAULT:g} (tiny's h)")
+
+
+def frame_speeds(atoms, scene, cell):
+    """{field_speed, particle_speed, cells} of one dump frame's columns: the scene's fluid
+    in its valve regions (analysis.valve_cycles takes the same per frame)."""
+    sel = np.isin(atoms["type"].astype(int), scene.types_of("fluid")) & \
+        valve_mask(atoms["x"], atoms["y"], scene.meta["layout"])
+    fs, ps, n = field_speed(atoms["x"], atoms["y"], atoms["vx"], atoms["vy"], cell, scene.dx,
+                            sel)
+    return {"field_speed": fs, "particle_speed": ps, "cells": n}
+
+
 def run_series(out, cell=CELL_DEFAULT, quiet=False):
     """Rows (dicts) of the field and particle speeds of every frame of a valve run."""
     rec = read_run_record(out)
@@ -73,20 +90,15 @@ def run_series(out, cell=CELL_DEFAULT, quiet=False):
     if scene is None or "dt" not in rec:
         raise ValueError(f"{out}: no run record (valve_run.txt) naming a scene folder that "
                          f"exists: run inputs/valve.in with -var out {out}")
-    fluid = np.array(scene.types_of("fluid"))
-    lay, dx, dt = scene.meta["layout"], scene.dx, float(rec["dt"])
-    if cell < 2 * dx:
-        raise ValueError(f"--cell {cell:g} m is under 2 dx = {2 * dx:g} m: a cell would "
-                         f"hold a handful of particles; give {CELL_DEFAULT:g} (tiny's h)")
+    check_cell(cell, scene.dx)
+    dt = float(rec["dt"])
     rows = []
     for header, a in iter_frames(os.path.join(out, "valve.dump")):
-        sel = np.isin(a["type"].astype(int), fluid) & valve_mask(a["x"], a["y"], lay)
-        fs, ps, n = field_speed(a["x"], a["y"], a["vx"], a["vy"], cell, dx, sel)
-        rows.append({"time": header.step * dt, "field_speed": fs, "particle_speed": ps,
-                     "cells": n})
+        rows.append({"time": header.step * dt, **frame_speeds(a, scene, cell)})
         if not quiet:
-            print(f"[field_speed] t = {rows[-1]['time']:.3f} s: field {fs:.4g} m/s, "
-                  f"particle {ps:.4g} m/s", file=sys.stderr, flush=True)
+            print(f"[field_speed] t = {rows[-1]['time']:.3f} s: field "
+                  f"{rows[-1]['field_speed']:.4g} m/s, particle "
+                  f"{rows[-1]['particle_speed']:.4g} m/s", file=sys.stderr, flush=True)
     return rows
 
 

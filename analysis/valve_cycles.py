@@ -32,7 +32,7 @@ import numpy as np
 
 from analysis.cli import write_rows
 from analysis.dumps import iter_frames
-from analysis.field_speed import CELL_DEFAULT, field_speed, valve_mask
+from analysis.field_speed import CELL_DEFAULT, check_cell, frame_speeds
 from analysis.run_record import read_run_record, run_scene
 from analysis.valve_plots import read_series
 from geometry.scene import ensure as ensure_scene
@@ -72,8 +72,7 @@ def frame_rows(out, scene, dt, cell=CELL_DEFAULT, quiet=True):
     """Per dump frame: time, the field and particle speeds in the valves
     (analysis.field_speed) and each section's mean inward displacement |y0| - |y| from the
     first frame (m)."""
-    fluid = np.array(scene.types_of("fluid"))
-    lay = scene.meta["layout"]
+    check_cell(cell, scene.dx)
     rows, y0 = [], None
     for header, a in iter_frames(os.path.join(out, "valve.dump")):
         order = np.argsort(a["id"])
@@ -81,9 +80,7 @@ def frame_rows(out, scene, dt, cell=CELL_DEFAULT, quiet=True):
         ids, typ = a["id"].astype(int), a["type"].astype(int)
         if y0 is None:
             y0, masks = a["y"].copy(), section_masks(scene, ids, typ)
-        sel = np.isin(typ, fluid) & valve_mask(a["x"], a["y"], lay)
-        fs, ps, n = field_speed(a["x"], a["y"], a["vx"], a["vy"], cell, scene.dx, sel)
-        row = {"time": header.step * dt, "field_speed": fs, "particle_speed": ps, "cells": n}
+        row = {"time": header.step * dt, **frame_speeds(a, scene, cell)}
         for name, m in masks.items():
             row[f"{name}_inward"] = float(np.mean(np.abs(y0[m]) - np.abs(a["y"][m])))
         rows.append(row)
