@@ -186,7 +186,12 @@ def main(argv=None):
     frames = read_frames(os.path.join(a.out, "valve.dump"))
     picks = phase_frames(s, frames)
     scene = run_scene(rec)
-    if scene is not None:
+    if scene is None:
+        print(f"analysis.valve_plots: {a.out}/valve_run.txt names no scene folder that exists "
+              f"here ({rec.get('geom', 'none recorded')}): no agglomerate series and no "
+              f"escaped-fluid count; run from the folder the run was started in",
+              file=sys.stderr)
+    else:
         checks.dump_fits_scene(os.path.join(a.out, "valve.dump"), scene)
     # without the scene (a run older than the record) the figure cannot tell fluid from solid
     fluid_types = scene.fluid_types if scene else None

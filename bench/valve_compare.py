@@ -5,12 +5,18 @@ only where it pays").
 
   /usr/bin/python3 -m bench.valve_compare --ref respa4 \\
       --run respa4=DIR1 --run respa4=DIR2 --run verlet=DIR3 --run verlet=DIR4 \\
-      [--times 1 1.5 3] [--out DIR]
+      [--times 1 1.5 3] [--out DIR] [--save DIR]
+  /usr/bin/python3 -m bench.valve_compare --ref respa4 --saved DIR [--out DIR]
 
 Each --run NAME=FOLDER is one finished valve run: its valve_thermo.txt and valve_run.txt
 and, for the agglomerates, the valve_agglomerates.csv and valve_summary.csv of
 `python3 -m analysis.valve_plots FOLDER` (run first where they are missing). Runs of one
-NAME are draws of one setting (other seeds). Per setting, every observable's mean over its
+NAME are draws of one setting (other seeds). Where a run kept its dumps, the field speed
+(analysis.field_speed) and the fluid's density deviation (analysis.density_deviation) join
+the observables (their per-frame series are written into the run folder, valve_field_speed.csv
+and valve_density.csv, and read from there afterwards). --save DIR copies each run's small
+series into DIR/NAME-K, and --saved DIR redoes the table from them without the runs. Per
+setting, every observable's mean over its
 draws and their spread (largest minus smallest); against --ref, the difference of the means
 and the noise it is judged by: the larger of the two settings' spreads (so at least two
 draws of one of them are needed). Writes compare.csv and compare.md into --out; the table is
@@ -19,10 +25,12 @@ printed either way.
 import argparse
 import csv
 import os
+import shutil
 import sys
 
 import numpy as np
 
+from analysis import density_deviation, field_speed
 from analysis.cli import pair_option, write_rows
 from analysis.run_record import read_run_record, run_period
 from analysis.valve_plots import flow_figures, read_series
@@ -38,8 +46,61 @@ OBSERVABLES = [
     ("gap2_min", "valve 2 gap, min", 1e3, "mm"),
     ("gap2_max", "valve 2 gap, max", 1e3, "mm"),
 ]
+# from the dumps (analysis.field_speed, analysis.density_deviation), where the run has them
+DUMP_OBSERVABLES = [
+    ("field_speed_max", "largest field speed (2 mm cells)", 1.0, "m/s"),
+    ("field_speed_median", "median of the field speed", 1.0, "m/s"),
+    ("valve_particle_speed_max", "largest particle speed in the valves", 1.0, "m/s"),
+    ("density_dev_max", "largest |rho/rho0 - 1|", 1.0, ""),
+    ("density_rms_max", "largest RMS of rho/rho0 - 1", 1.0, ""),
+]
 SUMMARY_AGG = [("agglomerates_final_mean_near", "mean size near the leaflets, end"),
                ("agglomerates_final_mean_far", "mean size away from them, end")]
+
+
+# the per-frame series the dump observables come from, kept in the run folder so that a
+# table can be redone from saved series without the dumps (--save)
+FIELD_CSV, DENSITY_CSV = "valve_field_speed.csv", "valve_density.csv"
+SAVED = ("valve_thermo.txt", "valve_run.txt", "valve_summary.csv", "valve_agglomerates.csv",
+         FIELD_CSV, DENSITY_CSV)
+
+
+def dump_series(folder):
+    """(field-speed rows, density rows) of a run: from its CSVs, else from its dumps (and
+    then written); (None, None) when it has neither."""
+    paths = [os.path.join(folder, f) for f in (FIELD_CSV, DENSITY_CSV)]
+    if all(os.path.isfile(p) for p in paths):
+        return tuple(np.genfromtxt(p, delimiter=",", names=True) for p in paths)
+    if not all(os.path.isfile(os.path.join(folder, f)) for f in ("valve.dump", "valve_sph.dump")):
+        return None, None
+    field_speed.write_csv(field_speed.run_series(folder, quiet=True), paths[0])
+    density_deviation.write_csv(density_deviation.run_series(folder), paths[1])
+    return dump_series(folder)
+
+
+def dump_observables(folder):
+    """The field speed and the density deviation over the run's frames ({} without them)."""
+    speeds, dens = dump_series(folder)
+    if speeds is None:
+        return {}
+    fs = np.atleast_1d(speeds["field_speed"])
+    return {"field_speed_max": float(fs.max()), "field_speed_median": float(np.median(fs)),
+            "valve_particle_speed_max": float(np.max(speeds["particle_speed"])),
+            "density_dev_max": float(np.max(dens["largest"])),
+            "density_rms_max": float(np.max(dens["rms"]))}
+
+
+def save_series(runs, save):
+    """Copies each run's small series (SAVED) into save/NAME-K (K its draw), so that
+    --from-saved redoes the table without the runs."""
+    seen = {}
+    for name, folder in runs:
+        seen[name] = seen.get(name, 0) + 1
+        dest = os.path.join(save, f"{name}-{seen[name]}")
+        os.makedirs(dest, exist_ok=True)
+        for f in SAVED:
+            if os.path.isfile(os.path.join(folder, f)):
+                shutil.copyfile(os.path.join(folder, f), os.path.join(dest, f))
 
 
 def observables(folder, times):
@@ -51,6 +112,7 @@ def observables(folder, times):
     s = read_series(folder)
     out = flow_figures(s, run_period(rec))
     out["vmax_median"] = float(np.median(s["vmax"]))
+    out.update(dump_observables(folder))
     agg = os.path.join(folder, "valve_agglomerates.csv")
     if os.path.isfile(agg):
         a = np.genfromtxt(agg, delimiter=",", names=True)
@@ -68,7 +130,7 @@ def observables(folder, times):
 
 
 def columns(times):
-    cols = [(k, what, scale, unit) for k, what, scale, unit in OBSERVABLES]
+    cols = [(k, what, scale, unit) for k, what, scale, unit in OBSERVABLES + DUMP_OBSERVABLES]
     cols += [(f"agg_{t:g}", f"mean agglomerate size at {t:g} s", 1.0, "") for t in times]
     cols += [(k, what, 1.0, "") for k, what in SUMMARY_AGG]
     return cols
@@ -143,14 +205,36 @@ def markdown(rows, ref):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--run", type=pair_option("--run", "NAME=FOLDER"), action="append", required=True,
+    ap.add_argument("--run", type=pair_option("--run", "NAME=FOLDER"), action="append", default=[],
                     metavar="NAME=FOLDER", help="a finished valve run of setting NAME")
+    ap.add_argument("--save", metavar="DIR",
+                    help="copy each run's series into DIR/NAME-K (K: its draw), for --saved")
+    ap.add_argument("--saved", metavar="DIR",
+                    help="take the runs from DIR/NAME-K, as --save wrote them (no dumps needed)")
     ap.add_argument("--ref", required=True, help="the setting the others are compared with")
     ap.add_argument("--times", type=float, nargs="+", default=[1.0, 1.5, 3.0],
                     help="times (s) of the mean agglomerate size [1 1.5 3]")
     ap.add_argument("--out", help="folder for compare.csv and compare.md")
     a = ap.parse_args(argv)
-    rows = compare(a.run, a.ref, a.times)
+    if a.saved:
+        if not os.path.isdir(a.saved):
+            ap.error(f"--saved {a.saved}: no such folder")
+        a.run += [(d.rsplit("-", 1)[0], os.path.join(a.saved, d))
+                  for d in sorted(os.listdir(a.saved))
+                  if os.path.isfile(os.path.join(a.saved, d, "valve_thermo.txt"))]
+    if not a.run:
+        ap.error("give the runs: --run NAME=FOLDER (at least two draws of one setting) or "
+                 "--saved DIR")
+    try:
+        rows = compare(a.run, a.ref, a.times)
+    except (ValueError, OSError) as e:
+        raise SystemExit(f"valve_compare: {e}") from None
+    if a.save:
+        bad = sorted({n for n, _ in a.run if "/" in n or n in ("", ".", "..")})
+        if bad:
+            ap.error(f"--save names a folder after each setting: {bad} cannot be one; "
+                     f"give the settings names without '/' (dt_2, not dt/2)")
+        save_series(a.run, a.save)
     text = markdown(rows, a.ref)
     if a.out:
         os.makedirs(a.out, exist_ok=True)

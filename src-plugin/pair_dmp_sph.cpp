@@ -68,7 +68,7 @@ PairDMPSPH::PairDMPSPH(LAMMPS *lmp) : NoSlipPair(lmp, "dmp/sph"), prune(lmp)
   uniform = 0;
   uni_h = uni_mu = uni_gf = 0.0;
   no_sph_fix = 0;
-  simd_request = SIMD_BASELINE;
+  simd_request = SIMD_AUTO;
   simd_path = SIMD_BASELINE;
   simd_logged = 0;
   kernels = nullptr;
@@ -141,11 +141,12 @@ void PairDMPSPH::allocate()
 void PairDMPSPH::settings(int narg, char **arg)
 {
   // 'simd' is this style's own keyword; 'noslip' goes on to the parser shared with dmp/fsi.
-  // The default is the baseline copy: the faster copies round differently (fused
-  // multiply-adds), which chaotic runs such as the valve amplify, so a deck opts in to
-  // them and keeps bit-identical results with earlier builds and across machines otherwise
+  // The default is 'auto', the fastest copy this CPU runs: a user who never reads the
+  // performance pages gets the fast loop. Its fused multiply-adds round differently from the
+  // baseline copy, which chaotic runs such as the valve amplify into another draw of the same
+  // statistics; 'simd baseline' is the bit-for-bit reference across machines and builds
   std::vector<char *> noslip_args;
-  simd_request = SIMD_BASELINE;
+  simd_request = SIMD_AUTO;
   prune_frac = PRUNE_DEFAULT;
   core_frac = 0.0;
   // 'prune' and 'core' both take a fraction of h in (0, 1), or 'no' (0): one parser, with
@@ -179,8 +180,8 @@ void PairDMPSPH::settings(int narg, char **arg)
     } else if (utils::strmatch(arg[iarg], "^simd$")) {
       if (iarg + 2 > narg)
         error->all(FLERR,
-                   "pair_style dmp/sph: keyword 'simd' needs a value: 'auto', 'baseline' (the "
-                   "default), 'avx2' or 'avx512'");
+                   "pair_style dmp/sph: keyword 'simd' needs a value: 'auto' (the default), "
+                   "'baseline', 'avx2' or 'avx512'");
       const char *value = arg[iarg + 1];
       const int request = simd_from_name(value);
       if (request < 0)

@@ -6,8 +6,9 @@
    the baseline x86-64 the plugin is built for and twice more, for
    AVX2+FMA and AVX-512, and picked at run time: the plugin stays baseline
    x86-64, so one build runs on any x86-64 node, and still gets the node's
-   FMA. The default stays the baseline copy: the faster copies round
-   differently, which chaotic runs such as the valve amplify.
+   FMA. The default is 'auto', the fastest copy the CPU runs; 'baseline'
+   is the bit-for-bit reference (the faster copies round differently,
+   which chaotic runs such as the valve amplify).
 ------------------------------------------------------------------------- */
 
 #include "pair_dmp_sph_loop.h"

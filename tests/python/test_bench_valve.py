@@ -316,3 +316,22 @@ def test_valve_compare_judges_differences_by_the_draws_spread(tmp_path):
     assert "far - ref (within noise)" in md and "(no)" in md and "(yes)" in md
     with pytest.raises(SystemExit, match="reference 'none'"):
         vc.compare(runs, "none", [3.0])
+
+
+def test_valve_compare_redoes_its_table_from_saved_series(tmp_path, capsys):
+    """--save keeps each run's series under NAME-K; --saved gives the same table without the
+    runs; a setting name that cannot be a folder is refused with the fix."""
+    from bench import valve_compare as vc
+    args = ["--ref", "ref",
+            "--run", f"ref={_fake_run(tmp_path / 'r1', 1.00, 4.0, 1)}",
+            "--run", f"ref={_fake_run(tmp_path / 'r2', 1.02, 4.2, 2)}",
+            "--run", f"far={_fake_run(tmp_path / 'f1', 1.50, 6.0, 1)}"]
+    first = vc.main(args + ["--save", str(tmp_path / "saved")])
+    assert sorted(p.name for p in (tmp_path / "saved").iterdir()) == ["far-1", "ref-1", "ref-2"]
+    again = vc.main(["--ref", "ref", "--saved", str(tmp_path / "saved")])
+    def key(rows):
+        return {(r["setting"], r["observable"]): r for r in rows}
+    assert key(again) == key(first) and len(again) == len(first)
+    with pytest.raises(SystemExit):
+        vc.main(["--ref", "dt/2", "--run", f"dt/2={tmp_path / 'r1'}", "--save", str(tmp_path / "x")])
+    assert "without '/'" in capsys.readouterr().err

@@ -90,6 +90,7 @@ def test_fast_path_matches_baseline(runs, path):
 
 @pytest.mark.parametrize("simd", ["auto", None])
 def test_auto_takes_the_fastest_path_the_cpu_runs(plugin_built, tmp_path, simd):
+    """'simd auto' and no keyword (the default is auto) both take the fastest copy."""
     deck = tmp_path / "auto.in"
     line = f"pair_style dmp/sph noslip mirror simd {simd}\n" if simd else ""
     # two runs, one log line: it is printed once per pair_style line
@@ -97,10 +98,14 @@ def test_auto_takes_the_fastest_path_the_cpu_runs(plugin_built, tmp_path, simd):
     out = run_lmp(str(deck), timeout=120).stdout
     best = "avx512" if HAS_AVX512 else ("avx2" if HAS_AVX2 else "baseline")
     assert out.count("pair loop compiled for") == 1, out[-2000:]
-    if simd:
-        assert f"pair loop compiled for {best} (simd auto" in out, out[-2000:]
-    else:
-        assert "pair loop compiled for baseline (simd baseline" in out, out[-2000:]
+    assert f"pair loop compiled for {best} (simd auto" in out, out[-2000:]
+
+
+def test_baseline_is_one_keyword_away(plugin_built, tmp_path):
+    deck = tmp_path / "baseline.in"
+    deck.write_text(MIRROR_BOX + "pair_style dmp/sph noslip mirror simd baseline\nrun 0\n")
+    out = run_lmp(str(deck), timeout=120).stdout
+    assert "pair loop compiled for baseline (simd baseline" in out, out[-2000:]
 
 
 @pytest.mark.parametrize("line, expect", [
