@@ -265,7 +265,12 @@ def perf_profile(args, variants, outdir, size, steps):
     if shutil.which("perf") is None:
         return None, "perf is not installed"
     res = {}
-    for name in ("dmp_plain", "peer"):
+    # the peer's model if it runs (dmp_plain), else the first dmp code asked for (--codes)
+    dmp = next((c for c in ("dmp_plain",) + tuple(variants) if c in variants and c != "peer"),
+               None)
+    for name in (dmp, "peer"):
+        if name not in variants:
+            continue
         binary, dvars, _ = variants[name]
         data = os.path.join(outdir, f"perf_{name}.data")
         p = lmp.run(THROUGHPUT_DECK, dict(dvars, res=size["res"], nx=size["nx"], steps=steps,

@@ -9,6 +9,7 @@
 A case is a reading of k_v (viscous: fix viscous on every LSM particle; bond: a dashpot on
 every spring, bond_style dmp/spring; mixed: dashpots on the leaflets, fix viscous on the
 flexible walls, which stand for the tissue around the vein) at its own F_calib (default the
+deck's F_calib auto, the field-speed calibration of the leaflets' reading; before 24 Dec 2026 the
 scene's). Each case runs inputs/valve.in over --time in restartable pieces of --piece s
 (analysis.valve_job: a stopped study resumes where it was, even on another day), --jobs
 cases at a time, with eps = 1e-6 J, --nframes-per-s frames and 100 rows per simulated second.
@@ -49,10 +50,9 @@ def log(msg):
 
 
 def case_variables(args, sc, case):
-    F_calib = args.F_calib.get(case, sc.params["F_calib"])
+    F_calib = args.F_calib.get(case, "auto")
     v = dict(READINGS[case], preset=args.preset, seed=str(args.seed), eps="1e-6",
-             F=repr(sc.contraction_force(F_calib)),
-             nframes=str(int(round(args.nframes_per_s * args.time))),
+             F_calib=str(F_calib), nframes=str(int(round(args.nframes_per_s * args.time))),
              nrows=str(int(round(100 * args.time))))
     return v, F_calib
 
@@ -61,7 +61,7 @@ def run_case(args, sc, case):
     """analysis.valve_job for one case (resumes a stopped one); returns its exit code."""
     variables, F_calib = case_variables(args, sc, case)
     out = os.path.join(args.out, case)
-    log(f"{case}: F_calib {F_calib:g}, 0..{args.time:g} s in pieces of {args.piece:g} s -> {out}")
+    log(f"{case}: F_calib {F_calib}, 0..{args.time:g} s in pieces of {args.piece:g} s -> {out}")
     cmd = [sys.executable, "-m", "analysis.valve_job", "--out", out, "--time", repr(args.time),
            "--piece", repr(args.piece), "--np", str(args.np), "--no-analysis", "--quiet"]
     cmd += sum((["--var", f"{k}={v}"] for k, v in variables.items()), [])
@@ -118,7 +118,8 @@ def parse_args(argv=None):
     ap.add_argument("--cases", nargs="+", default=["viscous", "mixed", "bond"],
                     choices=list(READINGS))
     ap.add_argument("--F-calib", type=pair_option("--F-calib", "CASE=F_CALIB"), nargs="+",
-                    default=[], help="a case's F over Table 1's [the scene's F_calib]")
+                    default=[], help="a case's F over Table 1's [the deck's F_calib auto: the "
+                         "field-speed calibration of its leaflets' reading]")
     ap.add_argument("--time", type=float, default=15.0)
     ap.add_argument("--piece", type=float, default=3.0)
     ap.add_argument("--nframes-per-s", type=float, default=10.0)

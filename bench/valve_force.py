@@ -85,9 +85,11 @@ def run_case(args, sc, F_calib, leaf_damping):
     F, gamma = sc.contraction_force(F_calib), sc.leaflet_damping(leaf_damping)
 
     def prepare():
+        # the study of the leaflets' fix viscous drag (doc/scaling.md, "Force and leaflet
+        # damping over a full cycle"): the viscous reading, whatever the deck's default
         variables = {"preset": args.preset, "geom": sc.folder, "period": args.period,
                      "eps": 1e-16, "F": repr(F), "waveform": args.waveform,
-                     "nframes": args.nframes}
+                     "nframes": args.nframes, "damping": "viscous"}
         if leaf_damping != 1:
             variables["gamma_leaf"] = repr(gamma)
         return variables, (f"{args.preset}, F = {F:.4g} N/m, gamma_leaf = {gamma:.4g} kg/s, "

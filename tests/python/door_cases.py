@@ -80,7 +80,7 @@ DECKS = [
     deck_case("word-simd", "valve deck with -var simd avx", "simd = avx must be auto, baseline, "
               "avx2 or avx512", {"simd": "avx"}),
     deck_case("word-damping", "valve deck with -var damping dashpot",
-              "damping = dashpot must be viscous or bond", {"damping": "dashpot"}),
+              "damping = dashpot must be mixed, viscous or bond", {"damping": "dashpot"}),
     deck_case("word-damping-leaf", "valve deck with -var damping_leaf 1 (it stopped with "
               "'Invalid Boolean syntax')", "damping_leaf = 1 must be viscous or bond",
               {"damping_leaf": "1"}),

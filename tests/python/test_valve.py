@@ -141,12 +141,36 @@ def test_run_record_holds_every_physical_parameter(plugin_built, tiny_geometry, 
     v = tiny_scene.value
     given = dict(F=0.011, period=2.0, waveform="square", eps=1e-7, eps_wall=2e-8, core=0.2,
                  c0=12.0, mu=0.004, Kb_leaf=0.9 * v("Kb_leaf"), Kb_flex=0.8 * v("Kb_flex"),
-                 gamma_leaf=0.5 * v("gamma_leaf"), gamma_flex=0.5 * v("gamma_flex"), respa=2)
+                 gamma_leaf=0.5 * v("gamma_leaf"), gamma_flex=0.5 * v("gamma_flex"), respa=2,
+                 damping_leaf="viscous")
     run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=1e-4, out=tmp_path, **given))
     rec = read_run_record(str(tmp_path))
     for key, val in given.items():
         assert rec[key] == (val if isinstance(val, str) else pytest.approx(val, rel=1e-5)), key
-    assert rec["damping_leaf"] == rec["damping_flex"] == "viscous"
+    # the walls keep the default reading's fix viscous; the given F is recorded as its
+    # F_calib, a multiple of Table 1's force per particle
+    assert rec["damping_flex"] == "viscous"
+    assert rec["F_calib"] == pytest.approx(0.011 / tiny_scene.F_table1, rel=1e-5)
     assert run_period(rec) == 2.0
     assert float(rec["dt"]) == pytest.approx(tiny_scene.step(respa=2, cfl=float(rec["cfl"]),
                                                              c0=12.0)["dt"], rel=1e-12)
+
+
+@pytest.mark.parametrize("given, leaf, flex, F_calib", [
+    ({}, "bond", "viscous", 0.44),                                   # the default: mixed
+    ({"damping": "viscous"}, "viscous", "viscous", 0.58),
+    ({"damping": "bond"}, "bond", "bond", 0.44),
+    ({"damping_leaf": "viscous"}, "viscous", "viscous", 0.58),       # mixed's walls kept
+    ({"F_calib": 0.3}, "bond", "viscous", 0.3),
+])
+def test_the_force_follows_the_leaflets_reading(plugin_built, tiny_geometry, tiny_scene,
+                                                tmp_path, given, leaf, flex, F_calib):
+    """F_calib auto takes the field-speed calibration of the leaflets' reading (0.44 with
+    dashpots, 0.58 with fix viscous: doc/valve.md, "Calibration of F"); the run record says
+    which reading and force the run took."""
+    from analysis.run_record import read_run_record
+    run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=1e-4, out=tmp_path, **given))
+    rec = read_run_record(str(tmp_path))
+    assert (rec["damping_leaf"], rec["damping_flex"]) == (leaf, flex)
+    assert rec["F_calib"] == pytest.approx(F_calib, rel=1e-9)
+    assert rec["F"] == pytest.approx(F_calib * tiny_scene.F_table1, rel=1e-12)
