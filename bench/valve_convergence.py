@@ -22,11 +22,14 @@ which closes), gap2_max (valve 2, which opens), both between the tips' centres a
 gap1_surf and gap2_surf, between their surfaces (less dx: the rest gap the rules keep at every
 preset, 0 at contact), the volume pumped through the section in the
 middle of flexible section 1 (integral of Q dt), the backflow fraction (integral of the
-negative Q over that of |Q|). Writes OUT/convergence.csv, OUT/convergence.md (the table, the
+negative Q over that of |Q|), and beside the single particle's vmax the field speed (the
+largest speed of the velocity field on 2 mm cells in the valves, analysis.field_speed, from
+the run's dumps or its saved valve_frames.csv; NaN for a series saved without them). Writes OUT/convergence.csv, OUT/convergence.md (the table, the
 differences from the finest preset), OUT/convergence.png (the figures against dx),
 OUT/series.png (the presets' series of both gaps, the flow rate and the largest speed over
 the window, overlaid), and each preset's series over its
-window with its run record in OUT/series/PRESET/ (valve_thermo.txt, valve_run.txt): a few tens
+window with its run record in OUT/series/PRESET/ (valve_thermo.txt, valve_run.txt,
+valve_frames.csv where there is one): a few tens
 of kB, small enough to keep with the tables (bench/results/valve/convergence-paper/series/), and a
 folder that `--use PRESET=OUT/series/PRESET` reads again, so that a table can be redone
 without its runs (whose dumps and restarts are gigabytes at the paper preset).
@@ -44,15 +47,18 @@ import numpy as np  # noqa: E402
 
 from dmpvalve import lmp  # noqa: E402
 from analysis.cli import write_rows  # noqa: E402
-from analysis.run_record import scene_default  # noqa: E402
+from analysis import valve_cycles  # noqa: E402
+from analysis.run_record import read_run_record, scene_default  # noqa: E402
 from dmpvalve.paths import ROOT  # noqa: E402
 from analysis.valve_plots import flow_figures, read_series  # noqa: E402
 from geometry import scene as scenes  # noqa: E402
 from geometry.params import PRESETS  # noqa: E402
 
 DECK = os.path.join(ROOT, "inputs", "valve.in")
-OBSERVABLES = ("vmax", "gap1_min", "gap2_max", "gap1_surf", "gap2_surf", "volume", "backflow")
-LABELS = {"vmax": "vmax (m/s)", "gap1_min": "gap of valve 1, min (mm)",
+OBSERVABLES = ("vmax", "field_speed", "gap1_min", "gap2_max", "gap1_surf", "gap2_surf",
+               "volume", "backflow")
+LABELS = {"vmax": "vmax (m/s)", "field_speed": "field speed, 2 mm cells (m/s)",
+          "gap1_min": "gap of valve 1, min (mm)",
           "gap2_max": "gap of valve 2, max (mm)",
           "gap1_surf": "valve 1 between surfaces, min (mm)",
           "gap2_surf": "valve 2 between surfaces, max (mm)", "volume": "volume pumped (mm^2)",
@@ -74,7 +80,7 @@ def window_end(args, preset):
     return args.limit.get(preset, args.time)
 
 
-def observables(series, upto=None, dx=None):
+def observables(series, upto=None, dx=None, fields=None):
     """The valve's figures over [0, upto] of a run's series (dict of arrays): the run's own
     cycle figures (analysis.valve_plots.flow_figures) of the window, in mm and mm^2. The gaps
     are between the tips' centres; with the preset's `dx` also between their surfaces (the
@@ -89,7 +95,29 @@ def observables(series, upto=None, dx=None):
             "gap1_surf": (f["gap1_min"] - dx) * 1e3 if dx else float("nan"),
             "gap2_surf": (f["gap2_max"] - dx) * 1e3 if dx else float("nan"),
             "volume": float(np.sum(window["Q"] * np.gradient(window["time"]))) * 1e6,
-            "backflow": f["backflow_fraction"]}
+            "backflow": f["backflow_fraction"],
+            "field_speed": largest_field_speed(fields, f["t_end"])}
+
+
+def field_speeds(folder):
+    """(time, field speed) of the run's frames (analysis.valve_cycles: from its dumps, or its
+    saved valve_frames.csv), or None where it has neither (a series saved before the field
+    speed was measured): the convergence tables give both speeds (issue 27, item 3)."""
+    try:
+        rec = read_run_record(folder)
+        fr = valve_cycles.frames(folder, valve_cycles.run_scene_or_default(rec, folder),
+                                 float(rec["dt"]))
+    except (ValueError, OSError, KeyError):
+        return None
+    return np.atleast_1d(fr["time"]), np.atleast_1d(fr["field_speed"])
+
+
+def largest_field_speed(fields, upto):
+    """The largest field speed of the frames in [0, upto]; NaN without frames."""
+    if fields is None:
+        return float("nan")
+    keep = in_window(fields[0], upto)
+    return float(fields[1][keep].max()) if keep.any() else float("nan")
 
 
 def series_end(out):
@@ -187,16 +215,23 @@ def save_series(folder, dest, upto):
     record = os.path.join(folder, "valve_run.txt")
     if os.path.isfile(record):
         shutil.copyfile(record, os.path.join(dest, "valve_run.txt"))
+    frames = os.path.join(folder, valve_cycles.FRAMES)
+    if os.path.isfile(frames):
+        with open(frames) as fh:
+            head, *rows = fh.readlines()
+        with open(os.path.join(dest, valve_cycles.FRAMES), "w") as fh:
+            fh.writelines([head] + [r for r in rows if in_window(float(r.split(",")[0]), upto)])
 
 
 def study(args):
-    rows, series = [], {}
+    rows, series, fields = [], {}, {}
     for preset in args.presets:
         folder = run_preset(args, preset)
         T = window_end(args, preset)
+        fields[preset] = field_speeds(folder)
         save_series(folder, os.path.join(args.out, "series", preset), T)
         series[preset] = s = read_series(folder)
-        full = observables(s, upto=T, dx=PRESETS[preset])
+        full = observables(s, upto=T, dx=PRESETS[preset], fields=fields[preset])
         rows.append(dict(preset=preset, dx=PRESETS[preset], window=f"0-{full['t_end']:g} s",
                          **full))
     # the common window: the shortest run, so a truncated paper run is compared fairly
@@ -205,7 +240,8 @@ def study(args):
         rows = [r for r in rows if abs(r["t_end"] - common) > 1e-6]
         for preset in args.presets:
             rows.append(dict(preset=preset, dx=PRESETS[preset], window=f"0-{common:g} s",
-                             **observables(series[preset], upto=common, dx=PRESETS[preset])))
+                             **observables(series[preset], upto=common, dx=PRESETS[preset],
+                                           fields=fields[preset])))
     return rows, series
 
 

@@ -158,6 +158,9 @@ def test_convergence_observables_on_a_made_up_series():
     assert os_["gap1_surf"] == pytest.approx(0.4) and os_["gap2_surf"] == pytest.approx(1.9)
     assert o["volume"] == pytest.approx((0.8 - 0.1) * 1e6, rel=0.02)
     assert o["backflow"] == pytest.approx(0.1 / 0.9, rel=0.05)
+    assert np.isnan(o["field_speed"])                     # no frames: no field speed
+    frames = (np.array([0.0, 0.4, 0.9]), np.array([0.01, 0.03, 0.05]))
+    assert vcv.observables(s, upto=0.5, fields=frames)["field_speed"] == pytest.approx(0.03)
     w = vcv.observables(s, upto=0.5)
     assert w["t_end"] == pytest.approx(0.5) and w["vmax"] == pytest.approx(0.05)
     assert w["backflow"] == 0.0
@@ -184,6 +187,8 @@ def test_convergence_smoke_run(plugin_built, tmp_path):
         ("tiny", "0-0.01 s"), ("tiny", "0-0.005 s"), ("small", "0-0.005 s")}
     for r in rows:
         assert np.isfinite(r["vmax"]) and r["gap1_min"] > 0
+        # both speeds: the field's, on 2 mm cells, never above the fastest particle's
+        assert 0 <= r["field_speed"] <= r["vmax"] * (1 + 1e-9)
     md = open(tmp_path / "convergence.md").read()
     assert "| small | 0-0.005 s | small | +0.0% |" in md
     assert os.path.getsize(tmp_path / "convergence.png") > 1000
@@ -196,6 +201,7 @@ def test_convergence_smoke_run(plugin_built, tmp_path):
     saved = tmp_path / "series"
     assert (saved / "tiny" / "valve_run.txt").read_text().startswith("preset tiny")
     assert np.loadtxt(saved / "small" / "valve_thermo.txt", ndmin=2)[-1, 0] <= 0.005 + 1e-12
+    assert (saved / "small" / "valve_frames.csv").is_file()
     again = tmp_path / "again"
     vcv.main(["--presets", "tiny", "small", "--time", "0.01", "--limit", "small=0.005",
               "--use", f"tiny={saved / 'tiny'}", f"small={saved / 'small'}", "--out", str(again)])
