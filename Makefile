@@ -74,7 +74,7 @@ test: lint format-check test-unit test-python test-unit-2025 test-python-2025
 
 # The main job: the valve scene (inputs/valve.in, small preset, one
 # contraction cycle of 3 s) on all cores, then its figures (velocity field,
-# leaflet gaps, flow rate, agglomerates). About 14 minutes on 2 cores;
+# leaflet gaps, flow rate, agglomerates). About 5 minutes on 2 idle cores (the run 204 s);
 # RUN_ARGS adds lmp -var options, e.g. RUN_ARGS="-var time 15 -var eps 1e-7".
 # run-quick: the tiny preset, one cycle (about 3 minutes at the 1-core rate).
 # Both rerun into their own results folder: -var overwrite yes replaces the last run's
