@@ -58,8 +58,8 @@ def test_table1_force_square_waveform_pairs_fluid_without_the_core(plugin_built,
 
 
 def test_table1_force_square_waveform_closes_valve_1(plugin_built, tiny_scene, tmp_path):
-    """Table 1's F (0.064 N/m per tiny-preset particle, 5 x the calibrated default) as a square
-    waveform, 0.3 s: section 1 closes valve 1 by reverse pressure and opens valve 2; the
+    """Table 1's F (0.064 N/m per tiny-preset particle, 2.3 x the default F_calib 0.44) as a
+    square waveform, 0.3 s, the deck's mixed reading (dashpot leaflets): section 1 closes valve 1 by reverse pressure and opens valve 2; the
     leaflets never pass through each other, no fluid leaves. (5 x Table 1's F, which the
     previous, stiffer scene held, loses an atom at 0.11 s: the scaled walls keep the paper's
     bending, not its stretching stiffness, doc/valve.md "Hard cases".)"""
@@ -75,9 +75,10 @@ def test_table1_force_square_waveform_closes_valve_1(plugin_built, tiny_scene, t
     series = read_series(str(tmp_path))
     dx = sc.dx
     gap0 = sc.meta["layout"]["gap"]                   # the tips' rest gap, centre to centre
-    assert series["gap1"].min() < 0.8 * gap0           # valve 1 closes (measured: 0.70)
+    assert series["gap1"].min() < 0.8 * gap0           # valve 1 closes (measured: 0.69)
     assert series["gap1"].min() > 0.5 * dx             # ... its tips never through each other
-    assert series["gap2"].max() > 1.5 * gap0           # valve 2 opens (measured: 1.76)
+    assert series["gap2"].max() > 1.5 * gap0           # valve 2 opens (measured: 2.50;
+    #                                                    fix viscous leaflets: 1.63)
     frames = _finite_frames(tmp_path)
     # no fluid got through a wall (the unpushed section bulges outward under this force, so
     # the deck's fixed |y| bound n_outside is not the test here; measured over 0.4 s: it

@@ -18,9 +18,9 @@ def test_one_compressed_cycle(plugin_built, tiny_geometry, tiny_scene, tmp_path)
     opens while section 1 contracts and valve 1 while section 2 does; the net flow runs
     one way; no fluid particle leaves the lumen; the run stays stable. The force is Table 1's
     0.008 N per 1e-4 m of wall (0.064 N per tiny-preset particle), 5 times the calibrated
-    default, so the compressed cycle moves the leaflets well beyond the noise. The leaflets
-    keep the paper's damping per length (doc/scaling.md): at 0.6 s they are too slow to
-    reopen valve 1 in its half. The flow alone (eps = 1e-16): the sticky particles' clumping
+    default of its day (F_calib 0.2; 2.3 times today's 0.44), so the compressed cycle moves the
+    leaflets well beyond the noise. The checks hold under the deck's default reading (dashpot
+    leaflets) as under fix viscous ones, with which they were first measured. The flow alone (eps = 1e-16): the sticky particles' clumping
     at rest is the sweep's business (doc/sweep.md)."""
     res = run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=1.2, period=1.2,
                              out=tmp_path, nframes=6, F=tiny_scene.F_table1, eps=1e-16))
