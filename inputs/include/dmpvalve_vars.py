@@ -180,6 +180,18 @@ def dmpvars_name_errors(given, index, other, label):
     return errors
 
 
+def dmpvars_retired_errors(given, retired):
+    """The messages for the -var names a deck still defines but no longer reads
+    (dmp_var_retired: 'NAME: what to give instead; NAME: ...'): a -var of one would change
+    nothing without a word."""
+    errors = []
+    for item in retired.split(";"):
+        name, _, instead = item.partition(":")
+        if name.strip() in given:
+            errors.append(f"-var {name.strip()} no longer sets anything: {instead.strip()}")
+    return errors
+
+
 def dmpvars_value_errors(checks, index, given, value):
     """The messages for the values outside the deck's checks (dmp_var_checks' items) of the
     index variables defined now (value(name) their text)."""
@@ -229,6 +241,7 @@ def dmp_check_vars(capsule, deck):
     # the command line's -var; without an -in, the variables neither style of line defines
     given = given if given is not None else [n for n in existing if n not in other]
     errors = dmpvars_name_errors(given, index, other, label)
+    errors += dmpvars_retired_errors(given, value("dmp_var_retired") or "")
     errors += dmpvars_value_errors(value("dmp_var_checks") or "", index, given, value)
     if not errors:
         return "ok"

@@ -63,6 +63,11 @@ DECKS = [
     deck_case("var-deck-string", "valve deck with -var stiffest, a string the deck sets itself",
               "-var stiffest is not a variable a run sets: valve.in (or a file it reads) defines "
               "it as a string-style variable", {"stiffest": "sp"}),
+    deck_case("var-retired", "valve deck with -var F_contract, the scene's force it no longer "
+              "reads", "-var F_contract no longer sets anything: the force comes from -var "
+              "F_calib", {"F_contract": "0.01"}),
+    deck_case("word-F-calib", "valve deck with -var F_calib field",
+              "F_calib = field must be auto or a number >= 0", {"F_calib": "field"}),
     deck_case("var-two-bad", "valve deck with two -var typos at once",
               "2 bad -var (the deck's header lists its variables and their values)",
               {"tme": "1", "restrt": "yes"}, alone=True),
