@@ -23,9 +23,10 @@ from analysis.run_record import read_run_record, run_scene
 def frame_deviation(types, ids_typed, ids_rho, rho, fluid_types, rho0):
     """(largest, RMS) of |rho/rho0 - 1| over the fluid of one frame; the two dumps' rows are
     matched by id (both are sorted by id, but a frame of another length is refused)."""
-    if len(ids_typed) != len(ids_rho) or not np.array_equal(np.sort(ids_typed), np.sort(ids_rho)):
-        raise ValueError("valve.dump and valve_sph.dump hold other atoms in a frame")
     order_t, order_r = np.argsort(ids_typed), np.argsort(ids_rho)
+    if len(ids_typed) != len(ids_rho) or not np.array_equal(ids_typed[order_t],
+                                                            ids_rho[order_r]):
+        raise ValueError("valve.dump and valve_sph.dump hold other atoms in a frame")
     fluid = np.isin(types[order_t].astype(int), fluid_types)
     dev = np.abs(rho[order_r][fluid] / rho0 - 1.0)
     if dev.size == 0:

@@ -12,9 +12,10 @@ Each --run NAME=FOLDER is one finished valve run: its valve_thermo.txt and valve
 and, for the agglomerates, the valve_agglomerates.csv and valve_summary.csv of
 `python3 -m analysis.valve_plots FOLDER` (run first where they are missing). Runs of one
 NAME are draws of one setting (other seeds). Where a run kept its dumps, the field speed
-(analysis.field_speed) and the fluid's density deviation (analysis.density_deviation) join
-the observables (their per-frame series are written into the run folder, valve_field_speed.csv
-and valve_density.csv, and read from there afterwards). --save DIR copies each run's small
+(analysis.field_speed, through analysis.valve_cycles' per-frame series) and the fluid's
+density deviation (analysis.density_deviation) join the observables (their per-frame series
+are written into the run folder, valve_frames.csv and valve_density.csv, and read from there
+where the dumps are gone). --save DIR copies each run's small
 series into DIR/NAME-K, and --saved DIR redoes the table from them without the runs. Per
 setting, every observable's mean over its
 draws and their spread (largest minus smallest); against --ref, the difference of the means
@@ -30,7 +31,7 @@ import sys
 
 import numpy as np
 
-from analysis import density_deviation, field_speed
+from analysis import density_deviation, valve_cycles
 from analysis.cli import pair_option, write_rows
 from analysis.run_record import read_run_record, run_period
 from analysis.valve_plots import flow_figures, read_series
@@ -59,33 +60,37 @@ SUMMARY_AGG = [("agglomerates_final_mean_near", "mean size near the leaflets, en
 
 
 # the per-frame series the dump observables come from, kept in the run folder so that a
-# table can be redone from saved series without the dumps (--save)
-FIELD_CSV, DENSITY_CSV = "valve_field_speed.csv", "valve_density.csv"
+# table can be redone from saved series without the dumps (--save): the field and particle
+# speeds of analysis.valve_cycles' frames, and the density deviation
+DENSITY_CSV = "valve_density.csv"
 SAVED = ("valve_thermo.txt", "valve_run.txt", "valve_summary.csv", "valve_agglomerates.csv",
-         FIELD_CSV, DENSITY_CSV)
+         valve_cycles.FRAMES, DENSITY_CSV)
 
 
-def dump_series(folder):
-    """(field-speed rows, density rows) of a run: from its CSVs, else from its dumps (and
-    then written); (None, None) when it has neither."""
-    paths = [os.path.join(folder, f) for f in (FIELD_CSV, DENSITY_CSV)]
-    if all(os.path.isfile(p) for p in paths):
-        return tuple(np.genfromtxt(p, delimiter=",", names=True) for p in paths)
-    if not all(os.path.isfile(os.path.join(folder, f)) for f in ("valve.dump", "valve_sph.dump")):
+def dump_series(folder, rec):
+    """(frames, density rows) of a run: from its dumps where it has them (and then written
+    beside them, as analysis.valve_cycles does), else from the saved CSVs; (None, None)
+    when it has neither."""
+    density = os.path.join(folder, DENSITY_CSV)
+    dumps = all(os.path.isfile(os.path.join(folder, f)) for f in ("valve.dump", "valve_sph.dump"))
+    if not dumps and not all(os.path.isfile(p) for p in
+                             (os.path.join(folder, valve_cycles.FRAMES), density)):
         return None, None
-    field_speed.write_csv(field_speed.run_series(folder, quiet=True), paths[0])
-    density_deviation.write_csv(density_deviation.run_series(folder), paths[1])
-    return dump_series(folder)
+    scene = valve_cycles.run_scene_or_default(rec, folder)
+    frames = valve_cycles.frames(folder, scene, float(rec["dt"]))
+    if dumps:
+        density_deviation.write_csv(density_deviation.run_series(folder), density)
+    return frames, np.genfromtxt(density, delimiter=",", names=True)
 
 
-def dump_observables(folder):
+def dump_observables(folder, rec):
     """The field speed and the density deviation over the run's frames ({} without them)."""
-    speeds, dens = dump_series(folder)
-    if speeds is None:
+    frames, dens = dump_series(folder, rec)
+    if frames is None:
         return {}
-    fs = np.atleast_1d(speeds["field_speed"])
+    fs = frames["field_speed"]
     return {"field_speed_max": float(fs.max()), "field_speed_median": float(np.median(fs)),
-            "valve_particle_speed_max": float(np.max(speeds["particle_speed"])),
+            "valve_particle_speed_max": float(np.max(frames["particle_speed"])),
             "density_dev_max": float(np.max(dens["largest"])),
             "density_rms_max": float(np.max(dens["rms"]))}
 
@@ -112,7 +117,7 @@ def observables(folder, times):
     s = read_series(folder)
     out = flow_figures(s, run_period(rec))
     out["vmax_median"] = float(np.median(s["vmax"]))
-    out.update(dump_observables(folder))
+    out.update(dump_observables(folder, rec))
     agg = os.path.join(folder, "valve_agglomerates.csv")
     if os.path.isfile(agg):
         a = np.genfromtxt(agg, delimiter=",", names=True)

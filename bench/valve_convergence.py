@@ -102,13 +102,14 @@ def observables(series, upto=None, dx=None, fields=None):
 def field_speeds(folder):
     """(time, field speed) of the run's frames (analysis.valve_cycles: from its dumps, or its
     saved valve_frames.csv), or None where it has neither (a series saved before the field
-    speed was measured): the convergence tables give both speeds (issue 27, item 3)."""
-    try:
-        rec = read_run_record(folder)
-        fr = valve_cycles.frames(folder, valve_cycles.run_scene_or_default(rec, folder),
-                                 float(rec["dt"]))
-    except (ValueError, OSError, KeyError):
+    speed was measured): the convergence tables give both speeds (issue 27, item 3). A
+    dump or frames file that is there but broken stops the study with its error."""
+    if not any(os.path.isfile(os.path.join(folder, f))
+               for f in ("valve.dump", valve_cycles.FRAMES)):
         return None
+    rec = read_run_record(folder)
+    fr = valve_cycles.frames(folder, valve_cycles.run_scene_or_default(rec, folder),
+                             float(rec["dt"]))
     return np.atleast_1d(fr["time"]), np.atleast_1d(fr["field_speed"])
 
 

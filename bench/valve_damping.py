@@ -49,7 +49,7 @@ def log(msg):
     print(f"[bench.valve_damping {time.strftime('%H:%M:%S')}] {msg}", flush=True)
 
 
-def case_variables(args, sc, case):
+def case_variables(args, case):
     F_calib = args.F_calib.get(case, "auto")
     v = dict(READINGS[case], preset=args.preset, seed=str(args.seed), eps="1e-6",
              F_calib=str(F_calib), nframes=str(int(round(args.nframes_per_s * args.time))),
@@ -57,9 +57,9 @@ def case_variables(args, sc, case):
     return v, F_calib
 
 
-def run_case(args, sc, case):
+def run_case(args, case):
     """analysis.valve_job for one case (resumes a stopped one); returns its exit code."""
-    variables, F_calib = case_variables(args, sc, case)
+    variables, F_calib = case_variables(args, case)
     out = os.path.join(args.out, case)
     log(f"{case}: F_calib {F_calib}, 0..{args.time:g} s in pieces of {args.piece:g} s -> {out}")
     cmd = [sys.executable, "-m", "analysis.valve_job", "--out", out, "--time", repr(args.time),
@@ -154,9 +154,10 @@ def main(argv=None):
             print(f"| {folder} | {F_calib:.3g} | {fs:.4g} | {t:.3g} | {new:.3g} |")
         return
     if not args.from_saved:
-        sc = scenes.ensure(args.preset, seed=args.seed, quiet=True)
+        # the scene made once here, before the cases' runs could each start generating it
+        scenes.ensure(args.preset, seed=args.seed, quiet=True)
         with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-            codes = dict(zip(args.cases, pool.map(lambda c: run_case(args, sc, c), args.cases)))
+            codes = dict(zip(args.cases, pool.map(lambda c: run_case(args, c), args.cases)))
         for case, rc in codes.items():
             run = os.path.join(args.out, case)
             if os.path.isfile(os.path.join(run, "valve_thermo.txt")):
