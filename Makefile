@@ -16,7 +16,7 @@ export OMPI_ALLOW_RUN_AS_ROOT := 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export OMP_NUM_THREADS := 1
 
-.PHONY: all setup build peer host-2025 build-2025 lint test test-unit test-python test-2025 test-unit-2025 test-python-2025 run run-quick sweep validation bench bench-valve convergence clean format format-check
+.PHONY: all setup build peer host-2025 build-2025 lint test test-unit test-python test-2025 test-unit-2025 test-python-2025 run run-quick sweep sweep-draws sweep-contrast sweep-viscous sweep-report validation bench bench-valve convergence clean format format-check
 
 all: build
 
@@ -93,15 +93,43 @@ run-quick: build
 	    -var overwrite yes
 	$(PY) -m analysis.valve_plots $(RESULTS)/valve-quick
 
-# The reduced reproduction of the paper's eps sweep (doc/sweep.md): tiny
-# preset, 5 s (1.7 cycles) per eps, 8 eps values two at a time: ~50 minutes
-# on 2 cores; resumable (finished runs are kept). Figures 3-6 and report.md
-# in results/sweep. SWEEP_ARGS adds options of analysis.sweep. It runs the deck's
-# default, Verlet at tiny (respa auto), as the sweep of doc/sweep.md was measured.
+# The reproduction of the paper's eps sweep (doc/sweep.md): the shipped default
+# scene (small, the mixed damping reading), 15 s per eps, the paper's eight eps,
+# two runs at a time on one rank each (about 2 h 15 min on 2 cores). The dumps go
+# to results/sweep; each finished run's small outputs and the report (Figs. 3-6,
+# report.md) to bench/results/sweep/main, which is committed: the sweep resumes
+# from what that folder holds, on any machine. SWEEP_ARGS adds options of
+# analysis.sweep. sweep-draws, sweep-contrast and sweep-viscous run the report's
+# other parts (the second draw, the eps_wall contrast with two draws, the other
+# damping reading), about 30 min per run on one core, into the same folder;
+# sweep-report redoes the report from the committed folders alone.
 SWEEP_ARGS ?=
+SWEEP_KEEP = bench/results/sweep
+SWEEP_RUN = --preset small --time 15 --nframes 150 --jobs $(NPROC) --np 1
+# the eps of the second draws and of the contrast: 1e-6 J and the eps just above the onset
+SWEEP_NOISE_EPS ?= 1e-6 1e-8
 sweep: build
-	$(PY) -m analysis.sweep --out $(RESULTS)/sweep --preset tiny --time 5 --nframes 40 \
-	    --jobs $(NPROC) $(SWEEP_ARGS)
+	$(PY) -m analysis.sweep --out $(RESULTS)/sweep --keep $(SWEEP_KEEP)/main $(SWEEP_RUN) \
+	    $(SWEEP_ARGS)
+
+sweep-draws: build
+	$(PY) -m analysis.sweep --out $(RESULTS)/sweep-seed2 --keep $(SWEEP_KEEP)/seed2 \
+	    $(SWEEP_RUN) --seed 2 --eps $(SWEEP_NOISE_EPS) --no-report $(SWEEP_ARGS)
+
+sweep-contrast: build
+	$(PY) -m bench.eps_wall_contrast --preset small --time 15 --nframes 150 --jobs $(NPROC) \
+	    --eps $(SWEEP_NOISE_EPS) --window last-cycle --out $(RESULTS)/eps-wall-contrast \
+	    --keep $(SWEEP_KEEP)
+
+sweep-viscous: build
+	$(PY) -m analysis.sweep --out $(RESULTS)/sweep-viscous --keep $(SWEEP_KEEP)/viscous \
+	    $(SWEEP_RUN) --var damping=viscous --eps 1e-16 1e-8 1e-6 --no-report $(SWEEP_ARGS)
+
+sweep-report:
+	$(PY) -m analysis.sweep_report $(SWEEP_KEEP)/main \
+	    $(if $(wildcard $(SWEEP_KEEP)/seed2/sweep.json),--draws $(SWEEP_KEEP)/seed2) \
+	    $(if $(wildcard $(SWEEP_KEEP)/eps-wall-s1/sweep.json),--compare eps_wall=$(SWEEP_KEEP)/eps-wall-s1) \
+	    $(if $(wildcard $(SWEEP_KEEP)/viscous/sweep.json),--compare viscous=$(SWEEP_KEEP)/viscous)
 
 # The validation profile plot (the first main job): Poiseuille start-up at
 # three resolutions against the series solution.

@@ -20,7 +20,9 @@ The summary of a run averages the frames of the window: the last cycle (default;
 record gives the period) or all frames.
 """
 import argparse
+import json
 import math
+import os
 import sys
 
 import numpy as np
@@ -77,10 +79,16 @@ def stays(member, dt):
     return (e[:, 0] - s[:, 0]) * dt
 
 
-def run_measures(out, window="last-cycle"):
-    """(rows per frame, summary over the window) of the valve run in OUT."""
+WINDOWS = ("last-cycle", "all")
+# a run's summaries of both windows, kept where its dumps are not (analysis.sweep_keep)
+SUMMARIES = "valve_leaflets.json"
+
+
+def frame_series(out):
+    """(rows per frame, near and on membership per frame, the run record, scene) of the
+    valve run in OUT: one pass over its dump."""
     rec, scene = run_inputs(out)
-    dt, period = float(rec["dt"]), run_period(rec, scene)
+    dt = float(rec["dt"])
     rows, near_m, on_m, ref_ids = [], [], [], None
     for h, a in iter_frames(f"{out}/valve.dump"):
         m, ids, near, on = frame_measures(a, h.bounds, scene)
@@ -93,6 +101,12 @@ def run_measures(out, window="last-cycle"):
         rows.append({"time": h.step * dt, **m})
         near_m.append(near[order])
         on_m.append(on[order])
+    return rows, np.array(near_m), np.array(on_m), rec, scene
+
+
+def summarise(out, rows, near_m, on_m, rec, scene, window):
+    """The summary of a run's frames over the window: means of the counts, residences."""
+    period = run_period(rec, scene)
     t = np.array([r["time"] for r in rows])
     keep = t >= t[-1] - period - 1e-9 * period if window == "last-cycle" else np.ones(len(t), bool)
     frame_dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
@@ -105,9 +119,33 @@ def run_measures(out, window="last-cycle"):
         vals = np.array([r[k] for r in kept], dtype=float)
         summary[k] = float(np.nanmean(vals)) if np.any(np.isfinite(vals)) else math.nan
     for name, mat in (("near", near_m), ("on", on_m)):
-        st = stays(np.array(mat)[keep], frame_dt)
+        st = stays(mat[keep], frame_dt)
         summary[f"residence_{name}"] = float(st.mean()) if len(st) else 0.0
-    return rows, summary
+    return summary
+
+
+def run_measures(out, window="last-cycle"):
+    """(rows per frame, summary over the window) of the valve run in OUT."""
+    rows, near_m, on_m, rec, scene = frame_series(out)
+    return rows, summarise(out, rows, near_m, on_m, rec, scene, window)
+
+
+def run_summaries(out):
+    """(rows per frame, {window: summary}) of the valve run in OUT, every window of one pass."""
+    rows, near_m, on_m, rec, scene = frame_series(out)
+    return rows, {w: summarise(out, rows, near_m, on_m, rec, scene, w) for w in WINDOWS}
+
+
+def run_summary(out, window="last-cycle"):
+    """The run's summary over the window: from its dump, or where that is gone from the
+    summaries kept beside its series (analysis.sweep_keep)."""
+    if os.path.isfile(os.path.join(out, "valve.dump")):
+        return run_measures(out, window)[1]
+    kept = os.path.join(out, SUMMARIES)
+    if not os.path.isfile(kept):
+        raise UserError(f"{out}: neither valve.dump nor {SUMMARIES} (analysis.sweep_keep)")
+    with open(kept) as fh:
+        return dict(json.load(fh)[window], run=out)
 
 
 def main(argv=None):

@@ -15,6 +15,15 @@ overwritten (the driver stops and names the folder). A run whose lmp fails leave
 exits 1 at the end. ``OUT/sweep.json`` lists the runs for ``analysis.sweep_report``, which
 the driver calls last (``--no-report`` skips it).
 
+**Kept outputs** (``--keep KEEP``, what ``make sweep`` commits under bench/results/sweep/).
+Each run that finishes has its small outputs copied to ``KEEP/eps_<eps>/``
+(analysis.sweep_keep: series, run record, done.json, the figures' three frames; not the
+dumps), and the report is made from KEEP. A run that KEEP holds with the same parameters is
+finished even where OUT is empty (a fresh machine, a clone): the sweep resumes from what is
+committed. A run cut off part-way starts again from its beginning (at ``small``, up to one
+run's 35 min on one core): its dumps, 100 MB, are not committed, and a restart file would
+need them to make the run's figures.
+
 **eps at another resolution** (``--eps-scale``, default ``mass``). The paper's eps (J per m)
 belongs to its dx = 1e-4 m. The deck's particle mass rho0 dx^2 and fluid-solid Krep already
 scale with (dx / 1e-4)^2 (geometry/rules.py), so the kinetic energy that breaks a pair and
@@ -34,7 +43,7 @@ import time
 from analysis import valve_plots
 from dmpvalve.paths import ROOT, VALVE_DECK
 from dmpvalve import lmp
-from analysis import run_check
+from analysis import run_check, sweep_keep
 from analysis.cli import positive, var_option
 from analysis.valve_job import read_json, write_json_atomic
 from analysis.run_record import scene_default
@@ -110,6 +119,7 @@ class Run:
         # lazily, so an edit of inputs/valve.in during a long sweep would otherwise reach the
         # runs mid-way; the copy also records the deck each result came from
         self.deck = os.path.join(self.folder, "valve.in")
+        self.kept = os.path.join(args.keep, eps_label(eps)) if args.keep else None
         variables = dict(geom=geom, preset=args.preset, seed=args.seed, eps=repr(self.eps_run),
                          time=repr(args.time), period=repr(args.period), nframes=args.nframes,
                          out=self.folder, overwrite="yes")
@@ -126,10 +136,22 @@ class Run:
         return os.path.join(self.folder, "done.json")
 
     def finished(self):
-        """True when done.json holds the same parameters; SweepError when it holds others."""
-        path = self.done_file()
-        if not os.path.isfile(path):
+        """True when the run folder's done.json, or the kept one's, holds the same
+        parameters (a run finished here and not kept yet is kept now); SweepError when one
+        holds others."""
+        here = self.done_params(self.done_file())
+        kept = self.done_params(os.path.join(self.kept, "done.json")) if self.kept else None
+        if here is None and kept is None:
             return False
+        if here is not None and self.kept and kept is None:
+            sweep_keep.keep_run(self.folder, self.kept, self.scene, float(here["summary"]["dt"]))
+        self.wall = (here or kept).get("wall_s")
+        return True
+
+    def done_params(self, path):
+        """done.json at path (None where absent), refused unless of this run's parameters."""
+        if not os.path.isfile(path):
+            return None
         try:
             done = read_json(path)
         except ValueError as exc:
@@ -137,11 +159,11 @@ class Run:
                              "again (its folder is then cleared)") from None
         if done.get("params") != self.params:
             raise SweepError(
-                f"{self.folder} holds a finished run with other parameters "
-                f"({done.get('params')} instead of {self.params}); give another --out or "
-                f"move that folder away: the sweep does not overwrite finished runs")
-        self.wall = done.get("wall_s")
-        return True
+                f"{os.path.dirname(path)} holds a finished run with other parameters "
+                f"({done.get('params')} instead of {self.params}); give another --out "
+                f"(or --keep) or move that folder away: the sweep does not overwrite "
+                f"finished runs")
+        return done
 
     def simulated(self):
         """Simulated time reached: the last row of valve_thermo.txt (0 before the first)."""
@@ -197,6 +219,8 @@ class Run:
         # the one write that makes the run finished: after the check and the analysis
         write_json_atomic(self.done_file(), {"params": self.params, "wall_s": self.wall,
                                              "summary": summary, "command": self.cmd})
+        if self.kept:
+            sweep_keep.keep_run(self.folder, self.kept, self.scene, float(summary["dt"]))
         return True
 
     def gaps(self, summary):
@@ -324,7 +348,7 @@ def run_sweep(args):
         return 1
     if not args.no_report:
         from analysis import sweep_report
-        sweep_report.main([args.out] + (["--quiet"] if args.quiet else []))
+        sweep_report.main([args.keep or args.out] + (["--quiet"] if args.quiet else []))
     return 0
 
 
@@ -345,6 +369,13 @@ def write_index(args, runs, geom, wall_total=None):
                        "folder": os.path.relpath(r.folder, args.out)} for r in runs],
              "wall_total_s": old.get("wall_total_s", 0.0) + (wall_total or 0.0)}
     write_json_atomic(path, index)
+    if args.keep:
+        # the runs' wall times are kept per run (done.json); the sweep's total adds the jobs'
+        kept = os.path.join(args.keep, "sweep.json")
+        total = read_json(kept).get("wall_total_s", 0.0) if os.path.isfile(kept) else 0.0
+        os.makedirs(args.keep, exist_ok=True)
+        write_json_atomic(kept, dict(sweep_keep.kept_index(index),
+                                     wall_total_s=total + (wall_total or 0.0)))
 
 
 def parse_args(argv):
@@ -354,6 +385,9 @@ def parse_args(argv):
     ap.add_argument("--preset", default="tiny", choices=("tiny", "small", "medium", "paper"))
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--geom", help="scene folder (default build/valve/PRESET-sSEED)")
+    ap.add_argument("--keep", help="folder of each finished run's small outputs, from which "
+                                   "the sweep resumes and the report is made "
+                                   "(bench/results/sweep/...; analysis.sweep_keep)")
     ap.add_argument("--eps", type=positive, nargs="+", default=list(DEFAULT_EPS),
                     help="paper-equivalent eps values, J per m (default: %(default)s)")
     ap.add_argument("--eps-scale", choices=("mass", "none"), default="mass",
@@ -392,6 +426,10 @@ def parse_args(argv):
         ap.error(f"--var {sorted(clash)[0]}=...: set it with its own option (--{sorted(clash)[0]})")
     a.out = os.path.abspath(a.out)
     a.geom = os.path.abspath(a.geom) if a.geom else None
+    a.keep = os.path.abspath(a.keep) if a.keep else None
+    if a.keep and os.path.realpath(a.keep) == os.path.realpath(a.out):
+        ap.error(f"--keep {a.keep} is the --out folder: give the kept outputs a folder of "
+                 f"their own")
     a.period = a.period if a.period is not None else scene_default("period", a.preset)
     return a
 

@@ -1,18 +1,32 @@
 """Figures 3 to 6 of Baksamawi et al. (2021) and a report from an eps sweep (analysis.sweep).
 
   /usr/bin/python3 -m analysis.sweep_report OUT [--t-report T] [--tol 0.05]
+                                            [--draws DIR] [--compare LABEL=DIR ...]
 
-reads OUT/sweep.json and each run's valve_agglomerates.csv, valve_thermo.txt and valve.dump,
-and writes in OUT, each figure as PNG plus the CSV of what it shows:
+reads OUT/sweep.json and each run's valve_agglomerates.csv, valve_thermo.txt, valve_frames.csv
+and valve.dump (or, in a kept sweep, analysis.sweep_keep's figure_frames.npz), and writes in
+OUT, each figure as PNG plus the CSV of what it shows:
 
 * ``fig3_velocity``: fluid speed while section 1 and while section 2 contract (the run of
-  ``--fig-eps``, default the largest eps), last cycle;
+  ``--fig-eps``, default 1e-6 J where the sweep has it, else the largest eps), last cycle,
+  with the field speed (analysis.field_speed) of each frame;
 * ``fig4_mean_size_time``: mean agglomerate size (singles count 1) against time, per eps;
 * ``fig5_mean_size_log_eps``: mean size at ``--t-report`` against log10 eps, the onset
   bracket and the linear fit over the paper's Figure 5 range;
 * ``fig6_agglomerates``: the last frame of the ``--fig-eps`` run, sticky particles coloured by
   the size of their agglomerate, around each valve, near-leaflet regions outlined;
+* ``backflow_cycles.csv``: the valve's backflow and gaps in every cycle of every run
+  (analysis.valve_cycles);
 * ``report.md``: the sweep's table and, for each claim of the paper, whether it is reproduced.
+
+**Noise** (``--draws DIR``: the same sweep at another seed, usually at a few eps). The spread
+at an eps is the difference between the two draws' values there (mean size at t_report,
+near/elsewhere ratio); the report's threshold is the largest spread over the eps both hold.
+A claim that a difference exists (agglomeration above the reference, the rise of Fig. 5,
+larger agglomerates near the leaflets) counts as reproduced only where that difference
+exceeds twice the threshold; without draws, the verdicts say that the noise is unmeasured.
+``--compare LABEL=DIR`` (repeatable) sets another sweep beside this one at the eps both hold
+(the eps_wall contrast, the other damping reading), each difference against twice the spread.
 
 **Definitions** (the report repeats them). The reference is the run of the smallest eps
 (1e-16: no attraction): its mean size above 1 counts sticky particles that merely sit closer
@@ -39,10 +53,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy import stats  # noqa: E402
 
-from analysis import agglomerates, checks, valve_plots  # noqa: E402
+from analysis import agglomerates, checks, sweep_keep, valve_cycles  # noqa: E402
+from analysis import valve_plots  # noqa: E402
 from analysis.cli import UserError, run_main  # noqa: E402
-from analysis.dumps import read_frames  # noqa: E402
-from geometry.scene import load as load_scene  # noqa: E402
+from analysis.field_speed import CELL_DEFAULT, frame_speeds  # noqa: E402
 
 PAPER = {"t_report": 12.5, "t_total": 15.0, "onset": 1e-8, "fit_max": 1e-6}
 
@@ -67,6 +81,7 @@ def load(out):
         with open(done) as fh:
             d = json.load(fh)
         runs.append(dict(r, folder=folder, wall_s=d["wall_s"], summary=d["summary"],
+                         seed=index["seed"],
                          agg=read_csv(os.path.join(folder, "valve_agglomerates.csv")),
                          series=valve_plots.read_series(folder)))
     if not runs:
@@ -107,14 +122,44 @@ def _fit(eps, mean, sel):
     return fit.slope, fit.intercept, fit.rvalue ** 2
 
 
-def analyse_sweep(runs, t_report, tol):
+def near_far(agg):
+    """Mean size near the leaflets over that elsewhere, over the last third of the run."""
+    return late(agg, "mean_near") / late(agg, "mean_far")
+
+
+def draw_spread(runs, draws, t_report):
+    """The spread between two draws at each eps both sweeps hold: |difference| of the mean
+    size at t_report and of the near/elsewhere ratio; the thresholds are the largest of
+    each (None when the sweeps share no eps)."""
+    other = {r["eps"]: r for r in draws}
+    rows = []
+    for r in runs:
+        d = other.get(r["eps"])
+        if d is None:
+            continue
+        m1, m2 = value_at(r["agg"], "mean_size", t_report), value_at(d["agg"], "mean_size", t_report)
+        n1, n2 = near_far(r["agg"]), near_far(d["agg"])
+        rows.append({"eps": r["eps"], "mean": (m1, m2), "near_far": (n1, n2),
+                     "d_mean": abs(m1 - m2), "d_near_far": abs(n1 - n2)})
+    if not rows:
+        return None
+    return {"rows": rows, "seed": draws[0].get("seed"),
+            "mean": max(r["d_mean"] for r in rows),
+            "near_far": max(r["d_near_far"] for r in rows)}
+
+
+def analyse_sweep(runs, t_report, tol, noise=None):
+    """The sweep's figures of merit; with noise (draw_spread), a difference counts only
+    where it exceeds twice the spread."""
     eps = np.array([r["eps"] for r in runs])
     mean = np.array([value_at(r["agg"], "mean_size", t_report) for r in runs])
     ref = mean[0]
     excess = mean / ref - 1
-    agglomerates_ = excess > tol
+    margin = 2 * noise["mean"] if noise else 0.0
+    agglomerates_ = (excess > tol) & (mean - ref > margin)
     res = {"eps": eps, "mean": mean, "ref": ref, "excess": excess, "agg": agglomerates_,
-           "ref_eps": eps[0]}
+           "ref_eps": eps[0], "noise": noise, "margin": margin,
+           "margin_near_far": 2 * noise["near_far"] if noise else 0.0}
     above = np.flatnonzero(agglomerates_)
     if above.size:
         first = above[0]
@@ -134,8 +179,9 @@ def analyse_sweep(runs, t_report, tol):
     res["slope_all"], _, res["r2_all"] = _fit(eps, mean, agglomerates_)
     res["spearman"] = float(stats.spearmanr(eps, mean).correlation) if len(eps) > 2 else math.nan
     res["growth"] = np.array([growth_ratio(r["agg"]) for r in runs])
-    res["near_far"] = np.array([late(r["agg"], "mean_near") / late(r["agg"], "mean_far")
-                                for r in runs])
+    res["near_far"] = np.array([near_far(r["agg"]) for r in runs])
+    fit_eps = eps[sel]
+    res["rise"] = float(mean[sel][-1] - mean[sel][0]) if fit_eps.size >= 2 else math.nan
     return res
 
 
@@ -150,22 +196,25 @@ def write_rows(path, header, rows):
         w.writerows(rows)
 
 
-def fig3(run, frames, scene, out):
-    """The paper's Figure 3 from the run's dump frames."""
-    picks = valve_plots.phase_frames(run["series"], frames)
-    valve_plots.plot_velocity(frames, picks, os.path.join(out, "fig3_velocity.png"),
+def fig3(picks, scene, out):
+    """The paper's Figure 3 from the picked frames (analysis.sweep_keep.figure_frames);
+    returns {label: (largest particle speed, field speed)} of the fluid in the valves."""
+    valve_plots.plot_velocity(None, picks, os.path.join(out, "fig3_velocity.png"),
                               scene.fluid_types)
-    rows = []
+    rows, speeds = [], {}
     for label, (step, _, d) in picks:
         fluid = np.isin(d["type"], scene.fluid_types)
         sp = np.hypot(d["vx"], d["vy"])
-        rows += [(label, step, int(i), x, y, vx, vy, s) for i, x, y, vx, vy, s in
+        # 6 digits: the figure's data, not a restart (a frame is 10^4 rows)
+        rows += [(label, step, int(i), f"{x:.6g}", f"{y:.6g}", f"{vx:.6g}", f"{vy:.6g}",
+                  f"{v:.6g}") for i, x, y, vx, vy, v in
                  zip(d["id"][fluid], d["x"][fluid], d["y"][fluid], d["vx"][fluid],
                      d["vy"][fluid], sp[fluid])]
+        fs = frame_speeds(d, scene, max(CELL_DEFAULT, 2 * scene.dx))
+        speeds[label] = (fs["particle_speed"], fs["field_speed"])
     write_rows(os.path.join(out, "fig3_velocity.csv"),
                ("phase", "timestep", "id", "x", "y", "vx", "vy", "speed"), rows)
-    return {label: float(np.max(np.hypot(d["vx"], d["vy"])[np.isin(d["type"], scene.fluid_types)]))
-            for label, (_, _, d) in picks}
+    return speeds
 
 
 def fig4(runs, out):
@@ -217,9 +266,9 @@ def fig5(res, t_report, out):
                 zip(eps, mean, res["excess"], res["agg"], res["fit_sel"], fit)])
 
 
-def fig6(run, frames, scene, out):
+def fig6(run, last, scene, out):
     """Last frame: sticky particles by agglomerate size, around each valve."""
-    step, bounds, d = frames[-1]
+    step, bounds, d = last
     lo = np.array([b[0] for b in bounds])
     hi = np.array([b[1] for b in bounds])
     sticky = d["type"] == scene.types["sticky"]
@@ -267,6 +316,13 @@ def yes(flag):
     return "**yes**" if flag else "**no**"
 
 
+def noise_note(res, key="margin"):
+    """What a difference is measured against, for the claims' numbers."""
+    if res["noise"] is None:
+        return "noise unmeasured (no second draw)"
+    return f"2 x spread of two draws = {res[key]:.3f}"
+
+
 def claims(res):
     eps = res["eps"]
     small = (eps < PAPER["onset"]) & (eps > res["ref_eps"])
@@ -275,8 +331,8 @@ def claims(res):
     ok = bool(small.any()) and not bool(np.any(res["agg"][small]))
     out.append(("No agglomeration at small eps (below 1e-8 J)",
                 f"excess mean size over the 1e-16 reference at eps < 1e-8: "
-                f"{', '.join(f'{e:.0e}: {x:+.3f}' for e, x in zip(eps[small], res['excess'][small]))}",
-                yes(ok)))
+                f"{', '.join(f'{e:.0e}: {x:+.3f}' for e, x in zip(eps[small], res['excess'][small]))}"
+                f" ({noise_note(res)})", yes(ok)))
     if np.isfinite(res["onset_hi"]):
         lo, hi = res["onset_lo"], res["onset_hi"]
         inside = (hi >= PAPER["onset"] / 10) and ((not np.isfinite(lo)) or lo <= PAPER["onset"] * 10)
@@ -285,8 +341,10 @@ def claims(res):
                     f"{'yes' if inside else 'no'})", yes(inside)))
     else:
         out.append(("Onset of agglomeration near 1e-8 J", "no run agglomerates", yes(False)))
-    lin = np.isfinite(res["r2"]) and res["r2"] >= 0.9 and res["slope"] > 0
+    lin = np.isfinite(res["r2"]) and res["r2"] >= 0.9 and res["slope"] > 0 and \
+        res["rise"] > res["margin"]
     out.append(("Mean size linear in log10 eps above the onset (Fig. 5)",
+                f"rise over the fit range {res['rise']:.3f} ({noise_note(res)}); "
                 f"slope {res['slope']:.3g} per decade, R^2 = {res['r2']:.3f} over the "
                 f"{int(np.count_nonzero(res['fit_sel']))} runs in 1e-8 to 1e-6 J (over every "
                 f"agglomerating run: slope {res['slope_all']:.3g}, R^2 = {res['r2_all']:.3f})",
@@ -301,16 +359,87 @@ def claims(res):
                 (", ".join(f"{e:.0e}: {x:.2f}" for e, x in zip(eps[above], g)) or "no run"),
                 yes(plateau)))
     nf = res["near_far"][above]
-    larger = nf.size > 0 and bool(np.nanmean(nf) > 1) and \
+    larger = nf.size > 0 and bool(np.nanmean(nf) - 1 > res["margin_near_far"]) and \
         np.count_nonzero(nf > 1) > nf.size / 2
     out.append(("Larger agglomerates near the leaflets (Fig. 6)",
                 "mean size near / elsewhere, last third: " +
-                (", ".join(f"{e:.0e}: {x:.2f}" for e, x in zip(eps[above], nf)) or "no run"),
-                yes(larger)))
+                (", ".join(f"{e:.0e}: {x:.2f}" for e, x in zip(eps[above], nf)) or "no run") +
+                f" ({noise_note(res, 'margin_near_far')})", yes(larger)))
     return out
 
 
-def write_report(index, runs, res, t_report, tol, vmax3, out):
+def cycle_rows(runs, out):
+    """analysis.valve_cycles' rows of every run (eps added), written to backflow_cycles.csv."""
+    rows = []
+    for r in runs:
+        for c in valve_cycles.cycles(r["folder"]):
+            rows.append(dict(eps=r["eps"], **{k: v for k, v in c.items() if k != "run"}))
+    if rows:
+        write_rows(os.path.join(out, "backflow_cycles.csv"), list(rows[0]),
+                   [list(row.values()) for row in rows])
+    return rows
+
+
+def cycles_section(rows):
+    if not rows:
+        return ["No run holds a complete contraction cycle."]
+    ncyc = max(r["cycle"] for r in rows)
+    by_eps = {}
+    for r in rows:
+        by_eps.setdefault(r["eps"], {})[r["cycle"]] = r
+    lines = ["Backflow (backward over total volume through the flow section) and the closest "
+             "gap of valve 1 / valve 2 in its closing half (dx between the tips' surfaces), "
+             "per cycle (`backflow_cycles.csv`):", "",
+             "| eps [J] | " + " | ".join(f"cycle {k}" for k in range(1, ncyc + 1)) + " |",
+             "|---|" + "---|" * ncyc]
+    for e, cyc in by_eps.items():
+        cells = [f"{cyc[k]['backflow']:.1%} ({cyc[k]['gap1_dx']:.2f} / {cyc[k]['gap2_dx']:.2f})"
+                 if k in cyc else "" for k in range(1, ncyc + 1)]
+        lines.append(f"| {e:.0e} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def noise_section(noise):
+    if noise is None:
+        return ["No second draw given (`--draws`): the claims' differences are not measured "
+                "against the noise of the random start."]
+    lines = [f"Two draws (seed 1 here, seed {noise['seed']} in `--draws`) at each eps both "
+             f"hold; the threshold of a claim is twice the largest spread: mean size "
+             f"{2 * noise['mean']:.3f}, near/elsewhere {2 * noise['near_far']:.3f}.", "",
+             "| eps [J] | mean size, draw 1 / 2 | spread | near/elsewhere, draw 1 / 2 | spread |",
+             "|---|---|---|---|---|"]
+    for r in noise["rows"]:
+        lines.append(f"| {r['eps']:.0e} | {r['mean'][0]:.3f} / {r['mean'][1]:.3f} | "
+                     f"{r['d_mean']:.3f} | {r['near_far'][0]:.2f} / {r['near_far'][1]:.2f} | "
+                     f"{r['d_near_far']:.2f} |")
+    return lines
+
+
+def compare_section(label, runs, other, t_report, res):
+    """This sweep beside another at the eps both hold: mean size, near/elsewhere, mean
+    backflow, each difference against twice the draws' spread."""
+    there = {r["eps"]: r for r in other}
+    lines = [f"### {label}", "",
+             f"| eps [J] | mean size here / {label} | difference | beyond 2 x spread | "
+             f"near/elsewhere here / {label} | difference | beyond 2 x spread |",
+             "|---|---|---|---|---|---|---|"]
+    for r in runs:
+        o = there.get(r["eps"])
+        if o is None:
+            continue
+        m1, m2 = value_at(r["agg"], "mean_size", t_report), value_at(o["agg"], "mean_size", t_report)
+        n1, n2 = near_far(r["agg"]), near_far(o["agg"])
+        beyond = (lambda d, m: ("unmeasured" if res["noise"] is None else
+                                ("**yes**" if abs(d) > m else "no")))
+        lines.append(f"| {r['eps']:.0e} | {m1:.3f} / {m2:.3f} | {m2 - m1:+.3f} | "
+                     f"{beyond(m2 - m1, res['margin'])} | {n1:.2f} / {n2:.2f} | {n2 - n1:+.2f} | "
+                     f"{beyond(n2 - n1, res['margin_near_far'])} |")
+    if len(lines) == 4:
+        lines.append(f"(no eps in common with {label})")
+    return lines
+
+
+def write_report(index, runs, res, t_report, tol, vmax3, out, sections=()):
     lines = ["# eps sweep: agglomeration in the dual venous valve", ""]
     n_sticky = int(runs[0]["agg"]["n_sticky"][0])
     walls = [r["wall_s"] for r in runs]
@@ -343,9 +472,13 @@ def write_report(index, runs, res, t_report, tol, vmax3, out):
     lines += ["", "## The paper's claims", "", "| claim | our numbers | reproduced |",
               "|---|---|---|"]
     lines += [f"| {c} | {n} | {v} |" for c, n, v in claims(res)]
+    for title, body in sections:
+        lines += ["", f"## {title}", "", *body]
+    fig_eps, speeds = vmax3
     lines += ["", "## Figures", "",
-              "* `fig3_velocity.png`: fluid speed, largest eps run, last cycle: " +
-              ", ".join(f"{k}: max {v:.3f} m/s" for k, v in vmax3.items()),
+              f"* `fig3_velocity.png`: fluid speed, eps = {fig_eps:.0e} J, last cycle: " +
+              ", ".join(f"{k}: particles up to {v:.3f} m/s, field (cells of "
+                        f"{CELL_DEFAULT * 1e3:g} mm) {f:.3f} m/s" for k, (v, f) in speeds.items()),
               "* `fig4_mean_size_time.png`, `fig5_mean_size_log_eps.png`, "
               "`fig6_agglomerates.png` (and a CSV of each)", "",
               "Definitions: see `python3 -m analysis.sweep_report --help` and doc/sweep.md."]
@@ -354,15 +487,35 @@ def write_report(index, runs, res, t_report, tol, vmax3, out):
     return lines
 
 
+def compare_option(text):
+    label, sep, folder = text.partition("=")
+    if not sep or not label or not folder:
+        raise argparse.ArgumentTypeError(f"--compare {text!r}: give LABEL=DIR (a sweep folder)")
+    return label, folder
+
+
+def pick_run(runs, fig_eps):
+    """Figures 3 and 6 show the run at fig_eps (nearest in log eps), by default 1e-6 J where
+    the sweep has it (the paper's Figure 3 eps), else the largest."""
+    if fig_eps is None:
+        fig_eps = 1e-6 if any(abs(math.log10(r["eps"]) + 6) < 1e-9 for r in runs) else \
+            runs[-1]["eps"]
+    return min(runs, key=lambda r: abs(math.log(r["eps"] / fig_eps)))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python3 -m analysis.sweep_report",
                                  description=__doc__.splitlines()[0])
-    ap.add_argument("out", help="sweep folder (with sweep.json)")
+    ap.add_argument("out", help="sweep folder (with sweep.json), or a kept one")
     ap.add_argument("--t-report", type=float,
                     help="time of Figure 5 (default 12.5/15 of the run's time)")
     ap.add_argument("--tol", type=float, default=0.05,
                     help="relative excess mean size that counts as agglomeration")
-    ap.add_argument("--fig-eps", type=float, help="eps of Figures 3 and 6 (default the largest)")
+    ap.add_argument("--fig-eps", type=float,
+                    help="eps of Figures 3 and 6 (default 1e-6 J where run, else the largest)")
+    ap.add_argument("--draws", help="the same sweep at another seed: the noise of the claims")
+    ap.add_argument("--compare", type=compare_option, action="append", default=[],
+                    metavar="LABEL=DIR", help="another sweep to set beside this one")
     ap.add_argument("--quiet", action="store_true")
     a = ap.parse_args(argv)
     index, runs = load(a.out)
@@ -370,15 +523,29 @@ def main(argv=None):
     for r in runs:
         checks.within_run(t_report, r["agg"]["time"], "--t-report" if a.t_report else
                           "t_report", os.path.join(r["folder"], "valve_agglomerates.csv"))
-    res = analyse_sweep(runs, t_report, a.tol)
-    pick = runs[-1] if a.fig_eps is None else min(runs, key=lambda r: abs(math.log(r["eps"] / a.fig_eps)))
-    scene = load_scene(index["geom"])
-    frames = read_frames(os.path.join(pick["folder"], "valve.dump"))   # Figs. 3 and 6
-    vmax3 = fig3(pick, frames, scene, a.out)
+    noise = None
+    if a.draws:
+        noise = draw_spread(runs, load(a.draws)[1], t_report)
+        if noise is None:
+            raise UserError(f"--draws {a.draws} holds no eps of {a.out}: run the second draw "
+                            f"at eps this sweep has")
+    res = analyse_sweep(runs, t_report, a.tol, noise)
+    pick = pick_run(runs, a.fig_eps)
+    scene = sweep_keep.sweep_scene(index)
+    picks, last = sweep_keep.figure_frames(pick["folder"])   # Figs. 3 and 6
+    speeds = fig3(picks, scene, a.out)
     fig4(runs, a.out)
     fig5(res, t_report, a.out)
-    fig6(pick, frames, scene, a.out)
-    lines = write_report(index, runs, res, t_report, a.tol, vmax3, a.out)
+    fig6(pick, last, scene, a.out)
+    sections = [("The valve in every cycle", cycles_section(cycle_rows(runs, a.out))),
+                ("Noise: two draws", noise_section(noise))]
+    if a.compare:
+        body = []
+        for label, folder in a.compare:
+            body += compare_section(label, runs, load(folder)[1], t_report, res) + [""]
+        sections.append(("Other sweeps beside this one", body))
+    lines = write_report(index, runs, res, t_report, a.tol, (pick["eps"], speeds), a.out,
+                         sections)
     if not a.quiet:
         print("\n".join(lines))
     return 0

@@ -16,16 +16,23 @@ along the leaflets (near), on the leaflets, and their residence times, averaged 
 means over the draws, the difference (same - none), and the draws' spread (half the range
 between the two seeds, the larger of the two cases'); a difference counts where it exceeds
 twice that spread.
+
+With ``--keep BASE`` each sweep keeps its runs' small outputs (analysis.sweep_keep) where the
+eps sweep's report finds them: eps_wall = 0 in ``BASE/main`` (seed 1, the eight-eps sweep of
+``make sweep``) and ``BASE/seed2`` (its second draw), eps_wall = eps in
+``BASE/eps-wall-s<seed>``; runs held there are not run again, and the tables are made from
+the kept summaries (valve_leaflets.json) where the dumps are gone.
 """
 import argparse
 import os
+import shutil
 import time
 
 import numpy as np
 
 from analysis import sweep
 from analysis.cli import write_rows
-from analysis.leaflet_accumulation import run_measures
+from analysis.leaflet_accumulation import run_summary
 from analysis.run_record import scene_default
 
 MEASURES = [("n_near", "agglomerates near"), ("mean_near", "their mean size"),
@@ -42,6 +49,14 @@ def sweep_folder(out, wall, seed):
     return os.path.join(out, f"wall-{wall}-s{seed}")
 
 
+def kept_folder(base, wall, seed):
+    """Where --keep puts a sweep's kept runs: the eps sweep's own folders for eps_wall = 0
+    (main for seed 1, seed<N> for the others), eps-wall-s<N> for eps_wall = eps."""
+    if wall == "none":
+        return os.path.join(base, "main" if seed == 1 else f"seed{seed}")
+    return os.path.join(base, f"eps-wall-s{seed}")
+
+
 def run_sweeps(args):
     """The four sweeps, one after the other (each runs its eps values --jobs at a time);
     returns the exit codes."""
@@ -55,6 +70,8 @@ def run_sweeps(args):
                     "--time", repr(args.time), "--period", repr(args.period),
                     "--nframes", str(args.nframes), "--jobs", str(args.jobs),
                     "--np", str(args.np), "--no-report"] + sum((["--var", v] for v in args.var), [])
+            if args.keep:
+                argv += ["--keep", kept_folder(args.keep, wall, seed)]
             if args.quiet:
                 argv.append("--quiet")
             codes[(wall, seed)] = sweep.main(argv)
@@ -68,10 +85,12 @@ def collect(args):
         for seed in args.seeds:
             for eps in args.eps:
                 folder = os.path.join(sweep_folder(args.out, wall, seed), sweep.eps_label(eps))
+                if args.keep and not os.path.isfile(os.path.join(folder, "done.json")):
+                    folder = os.path.join(kept_folder(args.keep, wall, seed), sweep.eps_label(eps))
                 if not os.path.isfile(os.path.join(folder, "done.json")):
                     log(f"{folder}: not finished, left out")
                     continue
-                _, s = run_measures(folder, args.window)
+                s = run_summary(folder, args.window)
                 rows.append({"wall": wall, "seed": seed, "eps": eps,
                              **{k: s[k] for k, _ in MEASURES},
                              "t_from": s["t_from"], "t_to": s["t_to"], "frames": s["frames"]})
@@ -112,6 +131,11 @@ def write_tables(args, rows):
     with open(os.path.join(args.out, "contrast.md"), "w") as fh:
         fh.write("\n".join(lines) + "\n")
     log(f"wrote {path} and contrast.md")
+    if args.keep and rows:
+        # beside the kept runs, so that the table is committed with them
+        write_rows(os.path.join(args.keep, "eps_wall_contrast.csv"), rows)
+        shutil.copyfile(os.path.join(args.out, "contrast.md"),
+                        os.path.join(args.keep, "eps_wall_contrast.md"))
     return lines
 
 
@@ -134,6 +158,8 @@ def parse_args(argv=None):
                     help="the frames each run's measures average (default all)")
     ap.add_argument("--var", action="append", default=[], metavar="NAME=VALUE",
                     help="another -var of inputs/valve.in, for every run")
+    ap.add_argument("--keep", help="base folder of the kept runs (bench/results/sweep): "
+                                   "resumed from, tabulated from")
     ap.add_argument("--analyse-only", action="store_true", help="run nothing, tabulate")
     ap.add_argument("--quiet", action="store_true")
     a = ap.parse_args(argv)
@@ -141,6 +167,7 @@ def parse_args(argv=None):
         ap.error(f"--seeds {a.seeds[0]} {a.seeds[1]}: two different draws are needed for the "
                  "spread")
     a.out = os.path.abspath(a.out)
+    a.keep = os.path.abspath(a.keep) if a.keep else None
     a.period = a.period if a.period is not None else scene_default("period", a.preset)
     return a
 

@@ -280,6 +280,25 @@ def test_eps_wall_contrast_smoke_run(plugin_built, tmp_path):
     assert "| 1e-06 | agglomerates on a leaflet |" in table
 
 
+def test_eps_wall_contrast_keeps_its_runs_and_tabulates_from_them(plugin_built, tmp_path):
+    """With --keep the four sweeps keep their runs where the eps sweep's report finds them
+    (main, seed2, eps-wall-s1, eps-wall-s2), and a fresh --out tabulates the same rows from
+    the kept summaries, without the dumps."""
+    from bench import eps_wall_contrast as ewc
+    keep = tmp_path / "kept"
+    common = ["--preset", "tiny", "--eps", "1e-6", "--time", "0.02", "--nframes", "3",
+              "--jobs", "2", "--keep", str(keep), "--quiet"]
+    assert ewc.main(common + ["--out", str(tmp_path / "runs")]) == 0
+    for part in ("main", "seed2", "eps-wall-s1", "eps-wall-s2"):
+        assert os.path.isfile(keep / part / "eps_1e-06" / "valve_leaflets.json")
+    assert ewc.main(common + ["--out", str(tmp_path / "fresh"), "--analyse-only"]) == 0
+    from_dumps = list(csv.DictReader(open(tmp_path / "runs" / "contrast.csv")))
+    from_kept = list(csv.DictReader(open(tmp_path / "fresh" / "contrast.csv")))
+    assert len(from_kept) == 4 and from_kept == from_dumps
+    assert (keep / "eps_wall_contrast.md").read_text() == \
+        (tmp_path / "fresh" / "contrast.md").read_text()
+
+
 def _fake_run(folder, q_scale, agg_end, seed):
     """A valve run folder as the deck and analysis.valve_plots leave it: a cycle of 3 s whose
     flow is q_scale times a fixed waveform, and a mean agglomerate size rising to agg_end."""

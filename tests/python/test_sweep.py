@@ -178,3 +178,128 @@ def test_eps_wall_reaches_the_deck_scaled_as_eps(tiny_scene, tmp_path, option, e
         assert run.params["eps_wall_run"] == pytest.approx(expect)
         i = run.cmd.index("eps_wall")
         assert run.cmd[i - 1] == "-var" and float(run.cmd[i + 1]) == pytest.approx(expect)
+
+
+# --- the kept outputs: the report and the resume from a folder without dumps ----------------
+
+@pytest.fixture(scope="module")
+def kept_sweep(tiny_sweep, tmp_path_factory):
+    """The tiny sweep's runs kept by analysis.sweep_keep into a folder of their own."""
+    out, geom, args, _ = tiny_sweep
+    keep = tmp_path_factory.mktemp("kept")
+    from analysis import sweep_keep
+    assert sweep_keep.main([str(out), str(keep), "--quiet"]) == 0
+    return out, keep, args
+
+
+def test_kept_runs_hold_what_the_report_needs_and_no_dump(kept_sweep):
+    out, keep, _ = kept_sweep
+    from analysis import sweep_keep
+    for label in ("eps_1e-16", "eps_1e-05"):
+        names = set(os.listdir(keep / label))
+        assert {"done.json", "valve_run.txt", "valve_thermo.txt", "valve_agglomerates.csv",
+                "valve_frames.csv", sweep_keep.FIGURE_FRAMES} <= names
+        assert not any(n.endswith(".dump") or n.endswith(".restart") for n in names)
+        assert json.load(open(keep / label / "done.json")) == \
+            json.load(open(out / label / "done.json"))
+    # the figures' frames: Fig. 3's phase frames and the last one, in float32
+    picks = sweep_keep.load_figure_frames(str(keep / "eps_1e-05" / sweep_keep.FIGURE_FRAMES))
+    dumped = sweep_keep.pick_figure_frames(str(out / "eps_1e-05"))
+    assert [p[0] for p in picks] == [p[0] for p in dumped]
+    for (_, (step, _, a)), (_, (step_d, _, b)) in zip(picks, dumped):
+        assert step == step_d
+        order_a, order_b = np.argsort(a["id"]), np.argsort(b["id"])
+        for col in ("x", "y", "vx", "vy"):
+            np.testing.assert_allclose(a[col][order_a], b[col][order_b], rtol=1e-6, atol=1e-12)
+        assert np.array_equal(a["type"][order_a], b["type"][order_b])
+
+
+def _table(report):
+    """The report's lines up to the figures (the run table, claims, cycles, noise)."""
+    text = report.read_text()
+    return text[:text.index("## Figures")]
+
+
+def test_report_from_the_kept_folder_equals_the_one_from_the_runs(kept_sweep):
+    out, keep, _ = kept_sweep
+    assert sweep_report.main([str(out), "--quiet"]) == 0
+    assert sweep_report.main([str(keep), "--quiet"]) == 0
+    assert _table(keep / "report.md") == _table(out / "report.md")
+    for stem in ("fig3_velocity", "fig5_mean_size_log_eps", "fig6_agglomerates"):
+        assert os.path.getsize(keep / f"{stem}.png") > 1000
+    # Fig. 6's sizes come from the kept frame: the same agglomerates as from the dump
+    a = np.genfromtxt(out / "fig6_agglomerates.csv", delimiter=",", names=True)
+    b = np.genfromtxt(keep / "fig6_agglomerates.csv", delimiter=",", names=True)
+    assert np.array_equal(a["size"], b["size"]) and np.array_equal(a["id"], b["id"])
+
+
+def test_sweep_resumes_from_the_kept_folder_alone(kept_sweep, tmp_path):
+    """A fresh --out with the kept folder: nothing runs, the report comes from the kept
+    outputs; a kept run with other parameters is refused."""
+    _, keep, args = kept_sweep
+    fresh = tmp_path / "fresh"
+    i = args.index("--out")
+    moved = args[:i + 1] + [str(fresh)] + args[i + 2:]
+    res = _sweep(moved + ["--keep", str(keep)])
+    assert "2 finished before, 0 to run" in res.stdout
+    assert not any(p.name.endswith(".dump") for p in fresh.rglob("*"))
+    assert "| 1e-05 |" in (keep / "report.md").read_text()
+    changed = [a if a != "0.03" else "0.04" for a in moved]
+    res = _sweep(changed + ["--keep", str(keep), "--no-report"], check=False)
+    assert res.returncode == 2 and "holds a finished run with other parameters" in res.stderr
+
+
+def test_keep_is_refused_as_the_out_folder(tmp_path, capsys):
+    with pytest.raises(SystemExit):
+        sweep.parse_args(["--out", str(tmp_path), "--keep", str(tmp_path)])
+    assert "is the --out folder" in capsys.readouterr().err
+
+
+def test_a_difference_within_twice_the_draws_spread_is_not_a_finding():
+    """Two draws 0.2 apart at 1e-6: a rise of 0.3 over the reference no longer counts as
+    agglomeration, one of 0.5 does; the near-leaflet excess likewise."""
+    eps = [1e-16, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6]
+    t_report = 5.0 * 12.5 / 15
+    runs = [_run(1e-16, 1.0)] + [_run(e, 1.0 + (0.3 if e < 1e-6 else 0.5), near_far=1.3)
+                                 for e in eps[1:]]
+    draws = [dict(_run(1e-6, 1.7, near_far=1.1), seed=2)]
+    noise = sweep_report.draw_spread(runs, draws, t_report)
+    m = runs[-1]["agg"]["mean_size"]
+    assert noise["mean"] == pytest.approx(abs(np.interp(t_report, runs[-1]["agg"]["time"], m) -
+                                              np.interp(t_report, draws[0]["agg"]["time"],
+                                                        draws[0]["agg"]["mean_size"])))
+    plain = sweep_report.analyse_sweep(runs, t_report, 0.05)
+    noisy = sweep_report.analyse_sweep(runs, t_report, 0.05, noise)
+    assert plain["agg"][1:].all()
+    assert list(noisy["agg"]) == [False] * 5 + [True]
+    assert noisy["onset_lo"] == 1e-7 and noisy["onset_hi"] == 1e-6
+    verdicts = {c.split(" (")[0]: (n, v) for c, n, v in sweep_report.claims(noisy)}
+    near, verdict = verdicts["Larger agglomerates near the leaflets"]
+    assert verdict == "**no**" and "2 x spread of two draws" in near
+    assert "noise unmeasured" in sweep_report.claims(plain)[0][1]
+
+
+def test_compare_section_marks_differences_beyond_the_spread():
+    t_report = 5.0 * 12.5 / 15
+    runs = [_run(1e-16, 1.0), _run(1e-6, 2.0)]
+    other = [_run(1e-6, 2.05), _run(1e-5, 3.0)]
+    noise = sweep_report.draw_spread(runs, [dict(_run(1e-6, 1.9), seed=2)], t_report)
+    res = sweep_report.analyse_sweep(runs, t_report, 0.05, noise)
+    lines = sweep_report.compare_section("viscous", runs, other, t_report, res)
+    rows = [ln for ln in lines if ln.startswith("| 1e")]
+    assert len(rows) == 1 and rows[0].startswith("| 1e-06 |")
+    assert rows[0].split("|")[4].strip() == "no"       # 0.05 apart, spread 0.1 x 2
+    far = sweep_report.compare_section("x", runs, [_run(1e-6, 2.5)], t_report, res)
+    assert [ln for ln in far if ln.startswith("| 1e")][0].split("|")[4].strip() == "**yes**"
+
+
+def test_a_run_that_finishes_is_kept_at_once(tiny_sweep, tmp_path):
+    _, geom, _, _ = tiny_sweep
+    keep = tmp_path / "kept"
+    _sweep(["--out", str(tmp_path / "out"), "--geom", str(geom), "--preset", "tiny", "--time",
+            "0.01", "--eps", "1e-8", "--nframes", "2", "--keep", str(keep), "--no-report"])
+    assert json.load(open(keep / "eps_1e-08" / "done.json")) == \
+        json.load(open(tmp_path / "out" / "eps_1e-08" / "done.json"))
+    assert os.path.isfile(keep / "eps_1e-08" / "figure_frames.npz")
+    index = json.load(open(keep / "sweep.json"))
+    assert index["geom"] == str(geom) and [r["eps"] for r in index["runs"]] == [1e-8]

@@ -1,0 +1,184 @@
+"""What a sweep keeps of each finished run: the small outputs its report needs, in a folder
+that is committed (bench/results/sweep/), so that the report is redone and the sweep resumed
+on a machine that never held the runs.
+
+    /usr/bin/python3 -m analysis.sweep_keep SWEEP KEEP
+
+For every finished run of the sweep folder SWEEP (its done.json), KEEP/<run folder>/ gets
+
+* ``done.json``, ``valve_run.txt``: the run's parameters, summary line and run record;
+* ``valve_thermo.txt``: the flow series (backflow per cycle, gaps, speeds; analysis.valve_cycles);
+* ``valve_agglomerates.csv``, ``valve_sizes_all.csv``: the agglomerate series, near and away
+  from the leaflets, and the size distribution of every frame (Figs. 4, 5, 6);
+* ``valve_frames.csv``: the field speed and the sections' displacement per frame;
+* ``valve_leaflets.csv``, ``valve_leaflets.json``: sticky particles and agglomerates near and
+  on the leaflets per frame, and their summaries (with residence times) over the last cycle
+  and over the run (analysis.leaflet_accumulation; bench.eps_wall_contrast reads them);
+* ``figure_frames.npz``: the three frames the figures draw (the middle of each section's last
+  contraction, Fig. 3; the last frame, Fig. 6), positions and velocities in float32.
+
+The dumps (about 100 MB a run at ``small``) stay in SWEEP. KEEP/sweep.json is SWEEP's index
+with the scene named by preset and seed, not by a machine's folder. A run is copied with
+its done.json last, so a kept folder with a done.json is whole; analysis.sweep (``--keep``)
+counts such a run as finished and does not run it again.
+"""
+import argparse
+import os
+import sys
+
+import numpy as np
+
+from analysis import leaflet_accumulation, valve_cycles, valve_plots
+from analysis.cli import UserError, run_main, write_rows
+from analysis.dumps import read_frames
+from analysis.valve_job import copy_atomic, read_json, write_json_atomic
+from dmpvalve.paths import ROOT
+from geometry import scene as scenes
+
+# copied as they are; done.json last (it marks the kept run whole)
+FILES = ("valve_run.txt", "valve_thermo.txt", "valve_agglomerates.csv", "valve_sizes_all.csv")
+FIGURE_FRAMES = "figure_frames.npz"
+COLUMNS = {"id": np.int32, "type": np.int8, "x": np.float32, "y": np.float32,
+           "vx": np.float32, "vy": np.float32}
+
+
+def pick_figure_frames(folder):
+    """[(label, frame)] of the run's dump: Fig. 3's two phase frames, then the last frame."""
+    frames = read_frames(os.path.join(folder, "valve.dump"))
+    picks = valve_plots.phase_frames(valve_plots.read_series(folder), frames)
+    return picks + [("last frame", frames[-1])]
+
+
+def save_figure_frames(path, picks):
+    """The picked frames in one compressed npz (written under a temporary name, then moved)."""
+    arrays = {"labels": np.array([label for label, _ in picks])}
+    for k, (_, (step, bounds, d)) in enumerate(picks):
+        arrays[f"f{k}_step"] = np.array(step)
+        arrays[f"f{k}_bounds"] = np.asarray(bounds, dtype=float)
+        for col, kind in COLUMNS.items():
+            arrays[f"f{k}_{col}"] = np.asarray(d[col]).astype(kind)
+    tmp = path + ".part.npz"
+    np.savez_compressed(tmp, **arrays)
+    os.replace(tmp, path)
+
+
+def load_figure_frames(path):
+    """[(label, (step, bounds, columns))] as saved by save_figure_frames; the columns as
+    float64 arrays like analysis.dumps gives them."""
+    with np.load(path) as z:
+        labels = [str(s) for s in z["labels"]]
+        out = []
+        for k, label in enumerate(labels):
+            cols = {c: z[f"f{k}_{c}"].astype(float) for c in COLUMNS}
+            out.append((label, (int(z[f"f{k}_step"]), z[f"f{k}_bounds"], cols)))
+    return out
+
+
+def figure_frames(folder):
+    """(Fig. 3's picks, the last frame) of a run folder or a kept one."""
+    saved = os.path.join(folder, FIGURE_FRAMES)
+    if os.path.isfile(os.path.join(folder, "valve.dump")):
+        picks = pick_figure_frames(folder)
+    elif os.path.isfile(saved):
+        picks = load_figure_frames(saved)
+    else:
+        raise UserError(f"{folder}: neither valve.dump nor {FIGURE_FRAMES}; keep the run again "
+                        f"from its sweep folder (python3 -m analysis.sweep_keep)")
+    return picks[:-1], picks[-1][1]
+
+
+def keep_run(folder, dest, scene, dt):
+    """Copies one finished run's small outputs from folder to dest (done.json last)."""
+    os.makedirs(dest, exist_ok=True)
+    for name in FILES:
+        copy_atomic(os.path.join(folder, name), os.path.join(dest, name))
+    # the per-frame series: from the dumps, saved beside them as analysis.valve_cycles does
+    valve_cycles.frames(folder, scene, dt)
+    copy_atomic(os.path.join(folder, valve_cycles.FRAMES), os.path.join(dest, valve_cycles.FRAMES))
+    save_figure_frames(os.path.join(dest, FIGURE_FRAMES), pick_figure_frames(folder))
+    rows, summaries = leaflet_accumulation.run_summaries(folder)
+    write_rows(os.path.join(dest, "valve_leaflets.csv"), rows)
+    write_json_atomic(os.path.join(dest, leaflet_accumulation.SUMMARIES),
+                      {w: dict(s, run=os.path.basename(folder)) for w, s in summaries.items()})
+    copy_atomic(os.path.join(folder, "done.json"), os.path.join(dest, "done.json"))
+
+
+def default_geom(index):
+    """The default scene folder of the index's preset and seed, relative to the repository
+    (build/valve/PRESET-sSEED), when geom is such a folder (of any checkout); else geom."""
+    geom = index.get("geom")
+    name = f"{index['preset']}-s{index['seed']}"
+    if geom is None or (os.path.basename(os.path.normpath(geom)) == name and
+                        os.path.basename(os.path.dirname(os.path.normpath(geom))) == "valve"):
+        return os.path.relpath(scenes.scene_folder(index["preset"], index["seed"]), ROOT)
+    return geom
+
+
+def sweep_scene(index):
+    """The sweep's scene: its geom folder (relative ones from the repository root); where
+    that is gone and it was the default scene of the sweep's preset and seed (a kept sweep on
+    a fresh clone), that scene, generated as inputs/valve.in would."""
+    geom = default_geom(index)
+    path = geom if os.path.isabs(geom) else os.path.join(ROOT, geom)
+    if os.path.isfile(os.path.join(path, "valve.json")):
+        return scenes.load(path)
+    if os.path.isabs(geom):
+        raise UserError(f"the sweep's scene {geom} is gone and is not the default scene of "
+                        f"preset {index['preset']}, seed {index['seed']}: generate it again "
+                        f"({scenes.regenerate_hint(geom, index['preset'], index['seed'])})")
+    return scenes.ensure(index["preset"], int(index["seed"]), quiet=True)
+
+
+def kept_index(index):
+    """SWEEP's index for KEEP: a default scene named relative to the repository (no
+    machine's folder), the runs' folders as they are."""
+    return dict(index, geom=default_geom(index))
+
+
+def keep_sweep(sweep, keep, scene, quiet=False):
+    """Keeps every finished run of the sweep folder that KEEP does not hold yet; returns the
+    number copied."""
+    index = read_json(os.path.join(sweep, "sweep.json"))
+    n = 0
+    for r in index["runs"]:
+        src, dest = os.path.join(sweep, r["folder"]), os.path.join(keep, r["folder"])
+        done = os.path.join(src, "done.json")
+        if not os.path.isfile(done):
+            continue
+        if os.path.isfile(os.path.join(dest, "done.json")) and \
+                read_json(os.path.join(dest, "done.json")) == read_json(done):
+            continue
+        if not quiet:
+            print(f"[sweep_keep] {src} -> {dest}", flush=True)
+        keep_run(src, dest, scene, float(read_json(done)["summary"]["dt"]))
+        n += 1
+    kept = os.path.join(keep, "sweep.json")
+    out = kept_index(index)
+    if os.path.isfile(kept):
+        # the kept folder may hold the wall time of earlier jobs, of other sweep folders
+        out["wall_total_s"] = max(out.get("wall_total_s", 0.0),
+                                  read_json(kept).get("wall_total_s", 0.0))
+    write_json_atomic(kept, out)
+    return n
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python3 -m analysis.sweep_keep",
+                                 description=__doc__.splitlines()[0])
+    ap.add_argument("sweep", help="sweep folder (analysis.sweep --out)")
+    ap.add_argument("keep", help="folder of the kept outputs (bench/results/sweep/...)")
+    ap.add_argument("--quiet", action="store_true")
+    a = ap.parse_args(argv)
+    if not os.path.isfile(os.path.join(a.sweep, "sweep.json")):
+        raise UserError(f"{a.sweep} has no sweep.json: not a sweep folder (analysis.sweep --out)")
+    if os.path.realpath(a.sweep) == os.path.realpath(a.keep):
+        raise UserError(f"the kept folder {a.keep} is the sweep folder itself: give another")
+    scene = sweep_scene(read_json(os.path.join(a.sweep, "sweep.json")))
+    n = keep_sweep(a.sweep, a.keep, scene, a.quiet)
+    if not a.quiet:
+        print(f"[sweep_keep] {n} run(s) kept in {a.keep}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(run_main(main, "analysis.sweep_keep"))
