@@ -2,9 +2,10 @@
 the size of their agglomerate, frame by frame (an animated GIF, for a browser).
 
   /usr/bin/python3 -m analysis.valve_animation OUT [--gif OUT/valve_cycle.gif] [--fps 6]
-        [--dpi 80] [--max-frames 60] [--quiet]
+        [--dpi 80] [--max-frames 60] [--last-cycle] [--quiet]
 
-Reads OUT/valve.dump (every frame the deck wrote; --max-frames keeps that many, evenly spread),
+Reads OUT/valve.dump (every frame the deck wrote, or with --last-cycle those of the run's last
+contraction cycle; --max-frames keeps that many, evenly spread),
 OUT/valve_run.txt (dt, the scene) and the scene's valve.json (which types are fluid, sticky,
 solid; r* for the agglomerates). Per frame: the plain fluid as small dots coloured by |v| (one
 scale for the whole run, its 99th percentile), the wall and leaflet particles in grey and
@@ -29,7 +30,8 @@ from matplotlib.colors import BoundaryNorm  # noqa: E402
 
 from analysis import agglomerates  # noqa: E402
 from analysis.checks import run_inputs  # noqa: E402
-from analysis.cli import run_main  # noqa: E402
+from analysis.cli import UserError, run_main  # noqa: E402
+from analysis.run_record import run_period  # noqa: E402
 from analysis.dumps import read_frames  # noqa: E402
 
 SIZE_BOUNDS = [0.5, 1.5, 2.5, 4.5, 8.5, 16.5, 1e9]    # agglomerate size classes: 1, 2, 3-4, ...
@@ -53,13 +55,21 @@ def agglomerate_sizes(d, sticky, bounds, cutoff):
     return np.bincount(labels)[labels]
 
 
-def animate(out, gif=None, fps=6, dpi=80, max_frames=60, scene=None, dt=None, quiet=False):
-    """Writes the animation of the run in `out`; returns its path."""
+def animate(out, gif=None, fps=6, dpi=80, max_frames=60, scene=None, dt=None, quiet=False,
+            since=None):
+    """Writes the animation of the run in `out` (its frames from time `since` on, all when
+    None); returns its path."""
     gif = gif or os.path.join(out, "valve_cycle.gif")
     frames = read_frames(os.path.join(out, "valve.dump"))
     if not frames:
         raise ValueError(f"{out}/valve.dump holds no frame")
-    keep = pick_frames(len(frames), max_frames)
+    first = 0
+    if since is not None:
+        times = np.array([f.step for f in frames]) * dt
+        first = int(np.searchsorted(times, since - 1e-9 * max(1.0, abs(since))))
+        if first >= len(frames):
+            raise ValueError(f"{out}/valve.dump has no frame after t = {since:g} s")
+    keep = [first + k for k in pick_frames(len(frames) - first, max_frames)]
     fluid_t = set(scene.fluid_types)
     sticky_t = scene.types["sticky"]
     cutoff = agglomerates.default_cutoff(scene.rstar)
@@ -136,13 +146,22 @@ def main(argv=None):
     ap.add_argument("--dpi", type=int, default=80, help="resolution (default 80: about 1 MB)")
     ap.add_argument("--max-frames", type=int, default=60,
                     help="at most this many frames, evenly spread (default 60)")
+    ap.add_argument("--last-cycle", action="store_true",
+                    help="the frames of the run's last contraction cycle only")
     ap.add_argument("--quiet", action="store_true")
     a = ap.parse_args(argv)
     if a.fps <= 0 or a.dpi <= 0 or a.max_frames < 1:
         ap.error("--fps and --dpi must be > 0 and --max-frames >= 1")
     rec, scene = run_inputs(a.out)   # the animation needs the scene's types
-    path = animate(a.out, a.gif, a.fps, a.dpi, a.max_frames, scene,
-                   float(rec["dt"]) if "dt" in rec else None, a.quiet)
+    dt = float(rec["dt"]) if "dt" in rec else None
+    since = None
+    if a.last_cycle:
+        if dt is None:
+            raise UserError(f"{a.out}/valve_run.txt gives no dt: --last-cycle needs the "
+                            f"frames' times")
+        t_end = float(rec.get("total", rec.get("time", 0.0)))
+        since = t_end - run_period(rec, scene)
+    path = animate(a.out, a.gif, a.fps, a.dpi, a.max_frames, scene, dt, a.quiet, since)
     print(f"valve_animation: wrote {path} ({os.path.getsize(path) / 1e6:.2f} MB)")
     return 0
 

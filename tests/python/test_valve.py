@@ -58,6 +58,12 @@ def test_one_compressed_cycle(plugin_built, tiny_geometry, tiny_scene, tmp_path)
     assert len(agg) == len(frames) and agg["mean_size"][0] == 1.0
     assert np.all(agg["n_sticky"] == np.sum(frames[0][2]["type"] == tiny_scene.types["sticky"]))
     dt = float(dict(ln.split() for ln in open(tmp_path / "valve_run.txt"))["dt"])
+    # from a time on (the sweep's last cycle): the frames at or after it, no other
+    from analysis.valve_animation import animate
+    late = animate(str(tmp_path), str(tmp_path / "late.gif"), scene=tiny_scene, dt=dt,
+                   quiet=True, since=0.6)
+    n_late = sum(1 for f in frames if f[0] * dt >= 0.6 - 1e-12)
+    assert 0 < n_late < len(frames) and Image.open(late).n_frames == n_late
     # the step the deck took by its rule (its default respa and cfl) is the one Python
     # computes by the same rule, to the last bit
     deck = deck_defaults(DECK)
