@@ -106,11 +106,12 @@ def keep_run(folder, dest, scene, dt):
 def default_geom(index):
     """The default scene folder of the index's preset and seed, relative to the repository
     (build/valve/PRESET-sSEED), when geom is such a folder (of any checkout); else geom."""
-    geom = index.get("geom")
-    name = f"{index['preset']}-s{index['seed']}"
-    if geom is None or (os.path.basename(os.path.normpath(geom)) == name and
-                        os.path.basename(os.path.dirname(os.path.normpath(geom))) == "valve"):
-        return os.path.relpath(scenes.scene_folder(index["preset"], index["seed"]), ROOT)
+    geom, preset, seed = index.get("geom"), index.get("preset"), index.get("seed", 1)
+    name = f"{preset}-s{seed}"
+    if preset and (geom is None or (
+            os.path.basename(os.path.normpath(geom)) == name and
+            os.path.basename(os.path.dirname(os.path.normpath(geom))) == "valve")):
+        return os.path.relpath(scenes.scene_folder(preset, seed), ROOT)
     return geom
 
 
@@ -126,7 +127,7 @@ def sweep_scene(index):
         raise UserError(f"the sweep's scene {geom} is gone and is not the default scene of "
                         f"preset {index['preset']}, seed {index['seed']}: generate it again "
                         f"({scenes.regenerate_hint(geom, index['preset'], index['seed'])})")
-    return scenes.ensure(index["preset"], int(index["seed"]), quiet=True)
+    return scenes.ensure(index["preset"], int(index.get("seed", 1)), quiet=True)
 
 
 def kept_index(index):

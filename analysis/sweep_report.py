@@ -81,7 +81,7 @@ def load(out):
         with open(done) as fh:
             d = json.load(fh)
         runs.append(dict(r, folder=folder, wall_s=d["wall_s"], summary=d["summary"],
-                         seed=index["seed"],
+                         seed=index.get("seed"),
                          agg=read_csv(os.path.join(folder, "valve_agglomerates.csv")),
                          series=valve_plots.read_series(folder)))
     if not runs:
