@@ -6,7 +6,9 @@ on a machine that never held the runs.
 
 For every finished run of the sweep folder SWEEP (its done.json), KEEP/<run folder>/ gets
 
-* ``done.json``, ``valve_run.txt``: the run's parameters, summary line and run record;
+* ``done.json``, ``valve_run.txt``: the run's parameters, summary line and run record, their
+  folders written relative to the checkout the run came from (``build/valve/small-s1``) and
+  to its sweep folder (``SWEEP/eps_1e-06``): no machine's folder is committed;
 * ``valve_thermo.txt``: the flow series (backflow per cycle, gaps, speeds; analysis.valve_cycles);
 * ``valve_agglomerates.csv``, ``valve_sizes_all.csv``: the agglomerate series, near and away
   from the leaflets, and the size distribution of every frame (Figs. 4, 5, 6);
@@ -35,8 +37,12 @@ from analysis.valve_job import copy_atomic, read_json, write_json_atomic
 from dmpvalve.paths import ROOT
 from geometry import scene as scenes
 
-# copied as they are; done.json last (it marks the kept run whole)
-FILES = ("valve_run.txt", "valve_thermo.txt", "valve_agglomerates.csv", "valve_sizes_all.csv")
+# copied as they are (valve_run.txt and done.json with portable folders); done.json last:
+# it marks the kept run whole
+FILES = ("valve_thermo.txt", "valve_agglomerates.csv", "valve_sizes_all.csv")
+# what decides whether a kept run is the run it was kept from (the command may differ in its
+# folders only)
+SAME = ("params", "wall_s", "summary")
 FIGURE_FRAMES = "figure_frames.npz"
 COLUMNS = {"id": np.int32, "type": np.int8, "x": np.float32, "y": np.float32,
            "vx": np.float32, "vy": np.float32}
@@ -87,9 +93,58 @@ def figure_frames(folder):
     return picks[:-1], picks[-1][1]
 
 
+def portable(text, anchors):
+    """text with an absolute folder under one of anchors [(folder, name)] written as name/rest
+    (name "." for the checkout: a path relative to it); other text as it is."""
+    if not os.path.isabs(text):
+        return text
+    for base, name in anchors:
+        base = os.path.normpath(base)
+        if text == base or text.startswith(base + os.sep):
+            rest = os.path.relpath(text, base)
+            return rest if name == "." else os.path.normpath(os.path.join(name, rest))
+    return text
+
+
+def run_anchors(folder, done):
+    """The folders a run's files name: its sweep folder (SWEEP) and the checkout it ran from
+    (the deck's dmp_root, from the command)."""
+    cmd = done.get("command", [])
+    anchors = [(os.path.dirname(os.path.abspath(folder)), "SWEEP")]
+    for k in range(len(cmd) - 2):
+        if cmd[k] == "-var" and cmd[k + 1] == "dmp_root":
+            anchors.insert(0, (cmd[k + 2], "."))
+    return anchors
+
+
+def portable_done(done, anchors):
+    return dict(done, command=[portable(t, anchors) for t in done.get("command", [])])
+
+
+def write_portable_record(src, dst, anchors):
+    """valve_run.txt with each absolute folder (geom) made portable."""
+    lines = []
+    with open(src) as fh:
+        for line in fh:
+            key, sep, value = line.rstrip("\n").partition(" ")
+            lines.append(f"{key}{sep}{portable(value, anchors)}\n")
+    tmp = dst + ".tmp"
+    with open(tmp, "w") as fh:
+        fh.writelines(lines)
+    os.replace(tmp, dst)
+
+
+def same_run(a, b):
+    return all(a.get(k) == b.get(k) for k in SAME)
+
+
 def keep_run(folder, dest, scene, dt):
     """Copies one finished run's small outputs from folder to dest (done.json last)."""
     os.makedirs(dest, exist_ok=True)
+    done = read_json(os.path.join(folder, "done.json"))
+    anchors = run_anchors(folder, done)
+    write_portable_record(os.path.join(folder, "valve_run.txt"),
+                          os.path.join(dest, "valve_run.txt"), anchors)
     for name in FILES:
         copy_atomic(os.path.join(folder, name), os.path.join(dest, name))
     # the per-frame series: from the dumps, saved beside them as analysis.valve_cycles does
@@ -100,7 +155,7 @@ def keep_run(folder, dest, scene, dt):
     write_rows(os.path.join(dest, "valve_leaflets.csv"), rows)
     write_json_atomic(os.path.join(dest, leaflet_accumulation.SUMMARIES),
                       {w: dict(s, run=os.path.basename(folder)) for w, s in summaries.items()})
-    copy_atomic(os.path.join(folder, "done.json"), os.path.join(dest, "done.json"))
+    write_json_atomic(os.path.join(dest, "done.json"), portable_done(done, anchors))
 
 
 def default_geom(index):
@@ -147,7 +202,7 @@ def keep_sweep(sweep, keep, scene, quiet=False):
         if not os.path.isfile(done):
             continue
         if os.path.isfile(os.path.join(dest, "done.json")) and \
-                read_json(os.path.join(dest, "done.json")) == read_json(done):
+                same_run(read_json(os.path.join(dest, "done.json")), read_json(done)):
             continue
         if not quiet:
             print(f"[sweep_keep] {src} -> {dest}", flush=True)

@@ -193,15 +193,22 @@ def kept_sweep(tiny_sweep, tmp_path_factory):
 
 
 def test_kept_runs_hold_what_the_report_needs_and_no_dump(kept_sweep):
-    out, keep, _ = kept_sweep
+    out, keep, args = kept_sweep
+    geom = args[args.index("--geom") + 1]
     from analysis import sweep_keep
     for label in ("eps_1e-16", "eps_1e-05"):
         names = set(os.listdir(keep / label))
         assert {"done.json", "valve_run.txt", "valve_thermo.txt", "valve_agglomerates.csv",
                 "valve_frames.csv", sweep_keep.FIGURE_FRAMES} <= names
         assert not any(n.endswith(".dump") or n.endswith(".restart") for n in names)
-        assert json.load(open(keep / label / "done.json")) == \
-            json.load(open(out / label / "done.json"))
+        kept, done = (json.load(open(f / label / "done.json")) for f in (keep, out))
+        assert all(kept[k] == done[k] for k in ("params", "wall_s", "summary"))
+        # no machine's folder: the checkout's relative, the sweep's under SWEEP/
+        assert not any(t.startswith((str(out), ROOT)) for t in kept["command"]), kept["command"]
+        assert f"SWEEP/{label}/valve.in" in kept["command"]
+        rec = dict(ln.rstrip("\n").partition(" ")[::2] for ln in open(keep / label /
+                                                                     "valve_run.txt"))
+        assert rec["geom"] == geom      # a folder outside the checkout stays as it is
     # the figures' frames: Fig. 3's phase frames and the last one, in float32
     picks = sweep_keep.load_figure_frames(str(keep / "eps_1e-05" / sweep_keep.FIGURE_FRAMES))
     dumped = sweep_keep.pick_figure_frames(str(out / "eps_1e-05"))
@@ -298,8 +305,18 @@ def test_a_run_that_finishes_is_kept_at_once(tiny_sweep, tmp_path):
     keep = tmp_path / "kept"
     _sweep(["--out", str(tmp_path / "out"), "--geom", str(geom), "--preset", "tiny", "--time",
             "0.01", "--eps", "1e-8", "--nframes", "2", "--keep", str(keep), "--no-report"])
-    assert json.load(open(keep / "eps_1e-08" / "done.json")) == \
-        json.load(open(tmp_path / "out" / "eps_1e-08" / "done.json"))
+    kept, done = (json.load(open(f / "eps_1e-08" / "done.json")) for f in (keep, tmp_path / "out"))
+    assert kept["params"] == done["params"] and kept["summary"] == done["summary"]
     assert os.path.isfile(keep / "eps_1e-08" / "figure_frames.npz")
     index = json.load(open(keep / "sweep.json"))
     assert index["geom"] == str(geom) and [r["eps"] for r in index["runs"]] == [1e-8]
+
+
+def test_portable_folders_name_no_machine():
+    from analysis.sweep_keep import portable
+    anchors = [("/x/wt", "."), ("/y/results/sweep", "SWEEP")]
+    assert portable("/x/wt/build/valve/small-s1", anchors) == "build/valve/small-s1"
+    assert portable("/y/results/sweep/eps_1e-06/valve.in", anchors) == "SWEEP/eps_1e-06/valve.in"
+    assert portable("/x/wt", anchors) == "."
+    assert portable("/x/wtx/a", anchors) == "/x/wtx/a"      # a prefix of a name is no folder
+    assert portable("1.6e-05", anchors) == "1.6e-05"
