@@ -16,6 +16,8 @@ For every finished run of the sweep folder SWEEP (its done.json), KEEP/<run fold
 * ``valve_leaflets.csv``, ``valve_leaflets.json``: sticky particles and agglomerates near and
   on the leaflets per frame, and their summaries (with residence times) over the last cycle
   and over the run (analysis.leaflet_accumulation; bench.eps_wall_contrast reads them);
+* ``valve_density.csv``: the fluid's largest and RMS |rho/rho0 - 1| per frame
+  (analysis.density_deviation);
 * ``figure_frames.npz``: the three frames the figures draw (the middle of each section's last
   contraction, Fig. 3; the last frame, Fig. 6), positions and velocities in float32.
 
@@ -30,7 +32,7 @@ import sys
 
 import numpy as np
 
-from analysis import leaflet_accumulation, valve_cycles, valve_plots
+from analysis import density_deviation, leaflet_accumulation, valve_cycles, valve_plots
 from analysis.cli import UserError, run_main, write_rows
 from analysis.dumps import read_frames
 from analysis.valve_job import copy_atomic, read_json, write_json_atomic
@@ -151,6 +153,8 @@ def keep_run(folder, dest, scene, dt):
     valve_cycles.frames(folder, scene, dt)
     copy_atomic(os.path.join(folder, valve_cycles.FRAMES), os.path.join(dest, valve_cycles.FRAMES))
     save_figure_frames(os.path.join(dest, FIGURE_FRAMES), pick_figure_frames(folder))
+    density_deviation.write_csv(density_deviation.run_series(folder),
+                                os.path.join(dest, "valve_density.csv"))
     rows, summaries = leaflet_accumulation.run_summaries(folder)
     write_rows(os.path.join(dest, "valve_leaflets.csv"), rows)
     write_json_atomic(os.path.join(dest, leaflet_accumulation.SUMMARIES),

@@ -53,7 +53,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy import stats  # noqa: E402
 
-from analysis import agglomerates, checks, sweep_keep, valve_cycles  # noqa: E402
+from analysis import agglomerates, checks, density_deviation, sweep_keep  # noqa: E402
+from analysis import valve_cycles  # noqa: E402
 from analysis import valve_plots  # noqa: E402
 from analysis.cli import UserError, run_main  # noqa: E402
 from analysis.field_speed import CELL_DEFAULT, frame_speeds  # noqa: E402
@@ -65,6 +66,17 @@ def read_csv(path):
     with open(path) as fh:
         rows = list(csv.DictReader(fh))
     return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]} if rows else {}
+
+
+def read_density(folder):
+    """The largest |rho/rho0 - 1| of the fluid over the run: from valve_density.csv (kept by
+    analysis.sweep_keep) or the run's dumps; NaN where the folder has neither."""
+    path = os.path.join(folder, "valve_density.csv")
+    if os.path.isfile(path):
+        return float(np.max(read_csv(path)["largest"]))
+    if os.path.isfile(os.path.join(folder, "valve_sph.dump")):
+        return max(r["largest"] for r in density_deviation.run_series(folder))
+    return math.nan
 
 
 def load(out):
@@ -83,6 +95,7 @@ def load(out):
         runs.append(dict(r, folder=folder, wall_s=d["wall_s"], summary=d["summary"],
                          seed=index.get("seed"),
                          agg=read_csv(os.path.join(folder, "valve_agglomerates.csv")),
+                         density=read_density(folder),
                          series=valve_plots.read_series(folder)))
     if not runs:
         raise UserError(f"no finished run in {out} (no done.json); run python3 -m "
@@ -459,8 +472,8 @@ def write_report(index, runs, res, t_report, tol, vmax3, out, sections=()):
               f"{res['ref_eps']:.0e} reference ({res['ref']:.4f}).", "",
               "| eps [J] | eps_run [J] | mean size | excess | largest | mean near | "
               "mean elsewhere | near/elsewhere (last third) | growth last/first third | "
-              "vmax [m/s] | wall [min] |",
-              "|---|---|---|---|---|---|---|---|---|---|---|"]
+              "vmax [m/s] | largest \\|rho/rho0 - 1\\| | wall [min] |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for k, r in enumerate(runs):
         a = r["agg"]
         lines.append(
@@ -468,7 +481,7 @@ def write_report(index, runs, res, t_report, tol, vmax3, out, sections=()):
             f"{res['excess'][k]:+.3f} | {value_at(a, 'largest', t_report):.0f} | "
             f"{value_at(a, 'mean_near', t_report):.3f} | {value_at(a, 'mean_far', t_report):.3f} | "
             f"{res['near_far'][k]:.2f} | {res['growth'][k]:.2f} | "
-            f"{np.max(r['series']['vmax']):.3f} | {r['wall_s'] / 60:.1f} |")
+            f"{np.max(r['series']['vmax']):.3f} | {r['density']:.4f} | {r['wall_s'] / 60:.1f} |")
     lines += ["", "## The paper's claims", "", "| claim | our numbers | reproduced |",
               "|---|---|---|"]
     lines += [f"| {c} | {n} | {v} |" for c, n, v in claims(res)]

@@ -199,7 +199,8 @@ def test_kept_runs_hold_what_the_report_needs_and_no_dump(kept_sweep):
     for label in ("eps_1e-16", "eps_1e-05"):
         names = set(os.listdir(keep / label))
         assert {"done.json", "valve_run.txt", "valve_thermo.txt", "valve_agglomerates.csv",
-                "valve_frames.csv", sweep_keep.FIGURE_FRAMES} <= names
+                "valve_frames.csv", "valve_density.csv", "valve_leaflets.json",
+                sweep_keep.FIGURE_FRAMES} <= names
         assert not any(n.endswith(".dump") or n.endswith(".restart") for n in names)
         kept, done = (json.load(open(f / label / "done.json")) for f in (keep, out))
         assert all(kept[k] == done[k] for k in ("params", "wall_s", "summary"))
