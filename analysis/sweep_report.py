@@ -403,12 +403,14 @@ def cycles_section(rows):
     lines = ["Backflow (backward over total volume through the flow section) and the closest "
              "gap of valve 1 / valve 2 in its closing half (dx between the tips' surfaces), "
              "per cycle (`backflow_cycles.csv`):", "",
-             "| eps [J] | " + " | ".join(f"cycle {k}" for k in range(1, ncyc + 1)) + " |",
-             "|---|" + "---|" * ncyc]
+             "| eps [J] | " + " | ".join(f"cycle {k}" for k in range(1, ncyc + 1)) +
+             " | mean backflow |",
+             "|---|" + "---|" * (ncyc + 1)]
     for e, cyc in by_eps.items():
         cells = [f"{cyc[k]['backflow']:.1%} ({cyc[k]['gap1_dx']:.2f} / {cyc[k]['gap2_dx']:.2f})"
                  if k in cyc else "" for k in range(1, ncyc + 1)]
-        lines.append(f"| {e:.0e} | " + " | ".join(cells) + " |")
+        mean = np.mean([c["backflow"] for c in cyc.values()])
+        lines.append(f"| {e:.0e} | " + " | ".join(cells) + f" | {mean:.1%} |")
     return lines
 
 

@@ -321,3 +321,11 @@ def test_portable_folders_name_no_machine():
     assert portable("/x/wt", anchors) == "."
     assert portable("/x/wtx/a", anchors) == "/x/wtx/a"      # a prefix of a name is no folder
     assert portable("1.6e-05", anchors) == "1.6e-05"
+
+
+def test_cycles_section_gives_each_cycle_and_the_mean():
+    rows = [dict(eps=1e-6, cycle=k, backflow=b, gap1_dx=0.5, gap2_dx=7.0)
+            for k, b in ((1, 0.10), (2, 0.30))]
+    lines = sweep_report.cycles_section(rows)
+    assert lines[-1] == "| 1e-06 | 10.0% (0.50 / 7.00) | 30.0% (0.50 / 7.00) | 20.0% |"
+    assert sweep_report.cycles_section([]) == ["No run holds a complete contraction cycle."]
