@@ -140,20 +140,24 @@ def near_far(agg):
     return late(agg, "mean_near") / late(agg, "mean_far")
 
 
+def paired(runs, other, t_report):
+    """(eps, (mean size here, there), (near/elsewhere here, there)) at each eps both sweeps
+    hold, in this sweep's order."""
+    there = {r["eps"]: r for r in other}
+    for r in runs:
+        o = there.get(r["eps"])
+        if o is not None:
+            yield (r["eps"],
+                   (value_at(r["agg"], "mean_size", t_report), value_at(o["agg"], "mean_size", t_report)),
+                   (near_far(r["agg"]), near_far(o["agg"])))
+
+
 def draw_spread(runs, draws, t_report):
     """The spread between two draws at each eps both sweeps hold: |difference| of the mean
     size at t_report and of the near/elsewhere ratio; the thresholds are the largest of
     each (None when the sweeps share no eps)."""
-    other = {r["eps"]: r for r in draws}
-    rows = []
-    for r in runs:
-        d = other.get(r["eps"])
-        if d is None:
-            continue
-        m1, m2 = value_at(r["agg"], "mean_size", t_report), value_at(d["agg"], "mean_size", t_report)
-        n1, n2 = near_far(r["agg"]), near_far(d["agg"])
-        rows.append({"eps": r["eps"], "mean": (m1, m2), "near_far": (n1, n2),
-                     "d_mean": abs(m1 - m2), "d_near_far": abs(n1 - n2)})
+    rows = [{"eps": e, "mean": m, "near_far": n, "d_mean": abs(m[0] - m[1]),
+             "d_near_far": abs(n[0] - n[1])} for e, m, n in paired(runs, draws, t_report)]
     if not rows:
         return None
     return {"rows": rows, "seed": draws[0].get("seed"),
@@ -431,22 +435,17 @@ def noise_section(noise):
 
 
 def compare_section(label, runs, other, t_report, res):
-    """This sweep beside another at the eps both hold: mean size, near/elsewhere, mean
-    backflow, each difference against twice the draws' spread."""
-    there = {r["eps"]: r for r in other}
+    """This sweep beside another at the eps both hold: mean size and near/elsewhere, each
+    difference against twice the draws' spread."""
     lines = [f"### {label}", "",
              f"| eps [J] | mean size here / {label} | difference | beyond 2 x spread | "
              f"near/elsewhere here / {label} | difference | beyond 2 x spread |",
              "|---|---|---|---|---|---|---|"]
-    for r in runs:
-        o = there.get(r["eps"])
-        if o is None:
-            continue
-        m1, m2 = value_at(r["agg"], "mean_size", t_report), value_at(o["agg"], "mean_size", t_report)
-        n1, n2 = near_far(r["agg"]), near_far(o["agg"])
-        beyond = (lambda d, m: ("unmeasured" if res["noise"] is None else
-                                ("**yes**" if abs(d) > m else "no")))
-        lines.append(f"| {r['eps']:.0e} | {m1:.3f} / {m2:.3f} | {m2 - m1:+.3f} | "
+    def beyond(d, margin):
+        return "unmeasured" if res["noise"] is None else ("**yes**" if abs(d) > margin else "no")
+
+    for e, (m1, m2), (n1, n2) in paired(runs, other, t_report):
+        lines.append(f"| {e:.0e} | {m1:.3f} / {m2:.3f} | {m2 - m1:+.3f} | "
                      f"{beyond(m2 - m1, res['margin'])} | {n1:.2f} / {n2:.2f} | {n2 - n1:+.2f} | "
                      f"{beyond(n2 - n1, res['margin_near_far'])} |")
     if len(lines) == 4:
