@@ -107,7 +107,7 @@ SWEEP_ARGS ?=
 SWEEP_KEEP = bench/results/sweep
 SWEEP_RUN = --preset small --time 15 --nframes 150 --jobs $(NPROC) --np 1
 # the eps of the second draws and of the contrast: 1e-6 J and the eps just above the onset
-SWEEP_NOISE_EPS ?= 1e-6 1e-8
+SWEEP_NOISE_EPS ?= 1e-6 1e-9
 sweep: build
 	$(PY) -m analysis.sweep --out $(RESULTS)/sweep --keep $(SWEEP_KEEP)/main $(SWEEP_RUN) \
 	    $(SWEEP_ARGS)
