@@ -371,11 +371,8 @@ def write_index(args, runs, geom, wall_total=None):
     write_json_atomic(path, index)
     if args.keep:
         # the runs' wall times are kept per run (done.json); the sweep's total adds the jobs'
-        kept = os.path.join(args.keep, "sweep.json")
-        total = read_json(kept).get("wall_total_s", 0.0) if os.path.isfile(kept) else 0.0
-        os.makedirs(args.keep, exist_ok=True)
-        write_json_atomic(kept, dict(sweep_keep.kept_index(index),
-                                     wall_total_s=total + (wall_total or 0.0)))
+        sweep_keep.write_kept_index(args.keep, index,
+                                    sweep_keep.kept_wall(args.keep) + (wall_total or 0.0))
 
 
 def parse_args(argv):

@@ -195,6 +195,19 @@ def kept_index(index):
     return dict(index, geom=default_geom(index))
 
 
+def kept_wall(keep):
+    """The wall time KEEP/sweep.json holds (0 where there is none yet)."""
+    path = os.path.join(keep, "sweep.json")
+    return read_json(path).get("wall_total_s", 0.0) if os.path.isfile(path) else 0.0
+
+
+def write_kept_index(keep, index, wall_total_s):
+    """KEEP/sweep.json: SWEEP's index (kept_index) with the wall time of the kept runs."""
+    os.makedirs(keep, exist_ok=True)
+    write_json_atomic(os.path.join(keep, "sweep.json"),
+                      dict(kept_index(index), wall_total_s=wall_total_s))
+
+
 def keep_sweep(sweep, keep, scene, quiet=False):
     """Keeps every finished run of the sweep folder that KEEP does not hold yet; returns the
     number copied."""
@@ -202,23 +215,18 @@ def keep_sweep(sweep, keep, scene, quiet=False):
     n = 0
     for r in index["runs"]:
         src, dest = os.path.join(sweep, r["folder"]), os.path.join(keep, r["folder"])
-        done = os.path.join(src, "done.json")
-        if not os.path.isfile(done):
+        done_path, kept_path = os.path.join(src, "done.json"), os.path.join(dest, "done.json")
+        if not os.path.isfile(done_path):
             continue
-        if os.path.isfile(os.path.join(dest, "done.json")) and \
-                same_run(read_json(os.path.join(dest, "done.json")), read_json(done)):
+        done = read_json(done_path)
+        if os.path.isfile(kept_path) and same_run(read_json(kept_path), done):
             continue
         if not quiet:
             print(f"[sweep_keep] {src} -> {dest}", flush=True)
-        keep_run(src, dest, scene, float(read_json(done)["summary"]["dt"]))
+        keep_run(src, dest, scene, float(done["summary"]["dt"]))
         n += 1
-    kept = os.path.join(keep, "sweep.json")
-    out = kept_index(index)
-    if os.path.isfile(kept):
-        # the kept folder may hold the wall time of earlier jobs, of other sweep folders
-        out["wall_total_s"] = max(out.get("wall_total_s", 0.0),
-                                  read_json(kept).get("wall_total_s", 0.0))
-    write_json_atomic(kept, out)
+    # the kept folder may hold the wall time of earlier jobs, of other sweep folders
+    write_kept_index(keep, index, max(index.get("wall_total_s", 0.0), kept_wall(keep)))
     return n
 
 

@@ -227,7 +227,7 @@ def fig3(picks, scene, out):
                   f"{v:.6g}") for i, x, y, vx, vy, v in
                  zip(d["id"][fluid], d["x"][fluid], d["y"][fluid], d["vx"][fluid],
                      d["vy"][fluid], sp[fluid])]
-        fs = frame_speeds(d, scene, max(CELL_DEFAULT, 2 * scene.dx))
+        fs = frame_speeds(d, scene, CELL_DEFAULT)      # the cells of valve_cycles' series
         speeds[label] = (fs["particle_speed"], fs["field_speed"])
     write_rows(os.path.join(out, "fig3_velocity.csv"),
                ("phase", "timestep", "id", "x", "y", "vx", "vy", "speed"), rows)
