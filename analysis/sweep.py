@@ -44,7 +44,7 @@ from analysis import valve_plots
 from dmpvalve.paths import ROOT, VALVE_DECK
 from dmpvalve import lmp
 from analysis import run_check, sweep_keep
-from analysis.cli import positive, var_option
+from analysis.cli import UserError, positive, var_option
 from analysis.valve_job import read_json, write_json_atomic
 from analysis.run_record import scene_default
 from geometry import scene as scenes
@@ -436,7 +436,7 @@ def main(argv=None):
     try:
         check_folders(args)
         return run_sweep(args)
-    except SweepError as e:
+    except (SweepError, UserError) as e:
         print(f"analysis.sweep: {e}", file=sys.stderr)
         return 2
 

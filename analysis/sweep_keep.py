@@ -201,11 +201,33 @@ def kept_wall(keep):
     return read_json(path).get("wall_total_s", 0.0) if os.path.isfile(path) else 0.0
 
 
+# what makes two indexes one sweep (np and jobs may differ between its jobs)
+SAME_SWEEP = ("preset", "seed", "time", "period", "eps_scale", "vars")
+
+
+def merged_runs(keep_path, index):
+    """The runs KEEP/sweep.json lists already and SWEEP's, one per folder, in eps order: a
+    sweep of some of the eps (the contrast's eps_wall = 0 side, a second job) adds to the
+    kept index and never drops the runs it did not run. Refuses an index of another sweep."""
+    old = read_json(keep_path) if os.path.isfile(keep_path) else {"runs": []}
+    if old["runs"]:
+        differ = [k for k in SAME_SWEEP if k in old and old[k] != index.get(k)]
+        if differ:
+            k = differ[0]
+            raise UserError(f"{keep_path} is of another sweep ({k} {old.get(k)!r} there, "
+                            f"{index.get(k)!r} here): give this sweep a kept folder of its own")
+    runs = {r["folder"]: r for r in old["runs"]}
+    runs.update({r["folder"]: r for r in index["runs"]})
+    return sorted(runs.values(), key=lambda r: r["eps"])
+
+
 def write_kept_index(keep, index, wall_total_s):
-    """KEEP/sweep.json: SWEEP's index (kept_index) with the wall time of the kept runs."""
+    """KEEP/sweep.json: SWEEP's index (kept_index) with the runs KEEP held already and the
+    wall time of the kept runs."""
     os.makedirs(keep, exist_ok=True)
-    write_json_atomic(os.path.join(keep, "sweep.json"),
-                      dict(kept_index(index), wall_total_s=wall_total_s))
+    path = os.path.join(keep, "sweep.json")
+    write_json_atomic(path, dict(kept_index(index), runs=merged_runs(path, index),
+                                 wall_total_s=wall_total_s))
 
 
 def keep_sweep(sweep, keep, scene, quiet=False):

@@ -252,6 +252,11 @@ TOOLS = [
     tool_case("sweep-out-run-folder", "analysis.sweep --out a valve run folder",
               "is a valve run folder (its valve_run.txt), not a sweep folder",
               ["analysis.sweep", "--out", "{RUN}", "--eps", "1e-7", "--dry-run"]),
+    tool_case("sweep-keep-other-sweep", "analysis.sweep --keep a kept folder of a sweep of "
+              "another duration (its index listed only the new sweep's runs)",
+              "is of another sweep (time", ["analysis.sweep", "--out", "{TMP}/sw", "--geom",
+                                            "{GEOM}", "--eps", "3e-7", "--time", "7",
+                                            "--keep", "{SWEEP}", "--dry-run"]),
     tool_case("sweep-foreign-outputs", "analysis.sweep over a run folder whose outputs it did "
               "not write", "holds the outputs of a run this sweep did not start",
               ["analysis.sweep", "--out", "{TMP}/sw", "--eps", "1e-7", "--dry-run"],

@@ -10,7 +10,8 @@ import sys
 import numpy as np
 import pytest
 
-from analysis import sweep, sweep_report
+from analysis import sweep, sweep_keep, sweep_report
+from analysis.cli import UserError
 from conftest import ROOT, mpi_env
 from geometry import scene as scenes
 from geometry.scene import load as load_scene
@@ -187,7 +188,6 @@ def kept_sweep(tiny_sweep, tmp_path_factory):
     """The tiny sweep's runs kept by analysis.sweep_keep into a folder of their own."""
     out, geom, args, _ = tiny_sweep
     keep = tmp_path_factory.mktemp("kept")
-    from analysis import sweep_keep
     assert sweep_keep.main([str(out), str(keep), "--quiet"]) == 0
     return out, keep, args
 
@@ -299,6 +299,67 @@ def test_compare_section_marks_differences_beyond_the_spread():
     assert rows[0].split("|")[4].strip() == "no"       # 0.05 apart, spread 0.1 x 2
     far = sweep_report.compare_section("x", runs, [_run(1e-6, 2.5)], t_report, res)
     assert [ln for ln in far if ln.startswith("| 1e")][0].split("|")[4].strip() == "**yes**"
+
+
+def _with_backflow(run, backflow):
+    return dict(run, cycles=[{"backflow": backflow}] * 5)
+
+
+def test_each_eps_is_judged_against_the_spread_near_it():
+    """Draws 0.02 apart at 1e-9 and 1.0 apart at 1e-6: 1e-9's 0.3 above the reference counts
+    (twice its own spread, 0.04, not twice 1e-6's, 2.0), while 1e-6's 1.5 does not."""
+    t_report = 5.0 * 12.5 / 15
+    runs = [_run(1e-16, 1.0), _run(1e-9, 1.3), _run(1e-6, 2.5)]
+    draws = [dict(_run(1e-9, 1.32), seed=2), dict(_run(1e-6, 3.5), seed=2)]
+    noise = sweep_report.draw_spread(runs, draws, t_report)
+    assert sweep_report.spread_at(noise, 1e-10) == pytest.approx(noise["rows"][0]["d_mean"])
+    assert sweep_report.spread_at(noise, 1e-5) == pytest.approx(noise["rows"][1]["d_mean"])
+    res = sweep_report.analyse_sweep(runs, t_report, 0.05, noise)
+    assert list(res["agg"]) == [False, True, False]
+    small = sweep_report.claims(res)[0]
+    assert small[2] == "**no**" and "2 x spread of two draws there 0.0" in small[1]
+
+
+def test_backflow_against_the_draws_spread_in_noise_and_compare():
+    """Mean backflow 6% without attraction, 15% and 17% in the two draws at 1e-6: the rise
+    (at least 9 points) exceeds twice the spread (4 points); another sweep 1 point off at
+    1e-6 is within it, one 10 points off beyond."""
+    t_report = 5.0 * 12.5 / 15
+    runs = [_with_backflow(_run(1e-16, 1.0), 0.06), _with_backflow(_run(1e-6, 2.0), 0.15)]
+    draws = [dict(_with_backflow(_run(1e-6, 2.1), 0.17), seed=2)]
+    noise = sweep_report.draw_spread(runs, draws, t_report)
+    assert noise["backflow"] == pytest.approx(0.02)
+    lines = sweep_report.noise_section(noise, runs)
+    assert "* 1e-06 J: +9.0 / +11.0 points: **yes**" in lines, lines
+    res = sweep_report.analyse_sweep(runs, t_report, 0.05, noise)
+    for other, verdict in ((0.16, "no"), (0.25, "**yes**")):
+        rows = [ln for ln in sweep_report.compare_section(
+            "viscous", runs, [_with_backflow(_run(1e-6, 2.0), other)], t_report, res)
+            if ln.startswith("| 1e")]
+        assert rows[0].split("|")[10].strip() == verdict, rows
+
+
+def _index(eps, **kw):
+    return dict({"preset": "small", "seed": 1, "time": 15.0, "period": 3.0,
+                 "eps_scale": "mass", "np": 1, "jobs": 2, "vars": {},
+                 "geom": "build/valve/small-s1",
+                 "runs": [{"eps": e, "eps_run": 16 * e, "folder": sweep.eps_label(e)}
+                          for e in eps]}, **kw)
+
+
+def test_a_sweep_of_some_eps_adds_to_the_kept_index(tmp_path):
+    """The contrast's eps_wall = 0 side keeps into the eps sweep's folder with two of its
+    eight eps: the kept index keeps all eight (in eps order) and takes the new ones."""
+    keep = str(tmp_path / "main")
+    eight = [2e-5, 1e-16, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6, 1e-5]
+    sweep_keep.write_kept_index(keep, _index(eight), 100.0)
+    sweep_keep.write_kept_index(keep, _index([1e-6, 1e-9], jobs=1), 100.0)
+    sweep_keep.write_kept_index(keep, _index([3e-5]), 120.0)
+    kept = json.loads((tmp_path / "main" / "sweep.json").read_text())
+    assert [r["eps"] for r in kept["runs"]] == sorted(eight + [3e-5])
+    assert kept["wall_total_s"] == 120.0 and kept["jobs"] == 2
+    with pytest.raises(UserError, match=r"is of another sweep \(time 15.0 there, 6.0 here\)"):
+        sweep_keep.write_kept_index(keep, _index([1e-6], time=6.0), 1.0)
 
 
 def test_a_run_that_finishes_is_kept_at_once(tiny_sweep, tmp_path):
