@@ -21,10 +21,11 @@ OUT, each figure as PNG plus the CSV of what it shows:
 
 **Noise** (``--draws DIR``: the same sweep at another seed, usually at a few eps). The spread
 at an eps is the difference between the two draws' values there (mean size at t_report,
-near/elsewhere ratio); the report's threshold is the largest spread over the eps both hold.
-A claim that a difference exists (agglomeration above the reference, the rise of Fig. 5,
-larger agglomerates near the leaflets) counts as reproduced only where that difference
-exceeds twice the threshold; without draws, the verdicts say that the noise is unmeasured.
+near/elsewhere ratio, mean backflow per cycle). A run agglomerates only where its mean size
+exceeds the reference's by more than twice the spread of the draw nearest in log10 eps (the
+mean size's noise grows with its size); the rise of Fig. 5, larger agglomerates near the
+leaflets and a backflow above the reference's count only beyond twice the largest spread of
+their quantity. Without draws, the verdicts say that the noise is unmeasured.
 ``--compare LABEL=DIR`` (repeatable) sets another sweep beside this one at the eps both hold
 (the eps_wall contrast, the other damping reading), each difference against twice the spread.
 
@@ -140,29 +141,62 @@ def near_far(agg):
     return late(agg, "mean_near") / late(agg, "mean_far")
 
 
+def run_cycles(run):
+    """analysis.valve_cycles' rows of the run, read once (none for a run without a folder)."""
+    if "cycles" not in run:
+        run["cycles"] = valve_cycles.cycles(run["folder"]) if run.get("folder") else []
+    return run["cycles"]
+
+
+def mean_backflow(run):
+    """The run's backflow per cycle, averaged over its complete cycles (NaN where none)."""
+    bf = [c["backflow"] for c in run_cycles(run)]
+    return float(np.mean(bf)) if bf else math.nan
+
+
 def paired(runs, other, t_report):
-    """(eps, (mean size here, there), (near/elsewhere here, there)) at each eps both sweeps
-    hold, in this sweep's order."""
+    """(eps, {"mean": (here, there), "near_far": ..., "backflow": ...}) at each eps both
+    sweeps hold, in this sweep's order: the mean size at t_report, near/elsewhere and the
+    mean backflow per cycle."""
     there = {r["eps"]: r for r in other}
     for r in runs:
         o = there.get(r["eps"])
         if o is not None:
-            yield (r["eps"],
-                   (value_at(r["agg"], "mean_size", t_report), value_at(o["agg"], "mean_size", t_report)),
-                   (near_far(r["agg"]), near_far(o["agg"])))
+            yield r["eps"], {
+                "mean": (value_at(r["agg"], "mean_size", t_report),
+                         value_at(o["agg"], "mean_size", t_report)),
+                "near_far": (near_far(r["agg"]), near_far(o["agg"])),
+                "backflow": (mean_backflow(r), mean_backflow(o))}
+
+
+SPREAD_KEYS = ("mean", "near_far", "backflow")
 
 
 def draw_spread(runs, draws, t_report):
     """The spread between two draws at each eps both sweeps hold: |difference| of the mean
-    size at t_report and of the near/elsewhere ratio; the thresholds are the largest of
-    each (None when the sweeps share no eps)."""
-    rows = [{"eps": e, "mean": m, "near_far": n, "d_mean": abs(m[0] - m[1]),
-             "d_near_far": abs(n[0] - n[1])} for e, m, n in paired(runs, draws, t_report)]
+    size at t_report, of the near/elsewhere ratio and of the mean backflow; the thresholds
+    are the largest of each (None when the sweeps share no eps)."""
+    rows = [dict(eps=e, **v, **{f"d_{k}": abs(v[k][0] - v[k][1]) for k in SPREAD_KEYS})
+            for e, v in paired(runs, draws, t_report)]
     if not rows:
         return None
     return {"rows": rows, "seed": draws[0].get("seed"),
-            "mean": max(r["d_mean"] for r in rows),
-            "near_far": max(r["d_near_far"] for r in rows)}
+            **{k: largest([r[f"d_{k}"] for r in rows]) for k in SPREAD_KEYS}}
+
+
+def largest(values):
+    """The largest finite value (NaN where none is: a quantity the runs do not hold)."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    return float(v.max()) if v.size else math.nan
+
+
+def spread_at(noise, eps, key="mean"):
+    """The spread of the draw nearest to eps in log10 eps: a difference at eps is judged
+    against the noise of its own size range (at 1e-9 J the mean size moves by hundredths
+    between draws, at 1e-6 J by units), not the largest of the sweep."""
+    row = min(noise["rows"], key=lambda r: abs(math.log10(r["eps"] / eps)))
+    return row[f"d_{key}"]
 
 
 def analyse_sweep(runs, t_report, tol, noise=None):
@@ -172,10 +206,13 @@ def analyse_sweep(runs, t_report, tol, noise=None):
     mean = np.array([value_at(r["agg"], "mean_size", t_report) for r in runs])
     ref = mean[0]
     excess = mean / ref - 1
-    margin = 2 * noise["mean"] if noise else 0.0
-    agglomerates_ = (excess > tol) & (mean - ref > margin)
+    # agglomeration at an eps: above the reference by more than twice the draws' spread
+    # near that eps; the rise of Fig. 5 against the largest spread
+    margins = np.array([2 * spread_at(noise, e) if noise else 0.0 for e in eps])
+    agglomerates_ = (excess > tol) & (mean - ref > margins)
     res = {"eps": eps, "mean": mean, "ref": ref, "excess": excess, "agg": agglomerates_,
-           "ref_eps": eps[0], "noise": noise, "margin": margin,
+           "ref_eps": eps[0], "noise": noise, "margins": margins,
+           "margin": 2 * noise["mean"] if noise else 0.0,
            "margin_near_far": 2 * noise["near_far"] if noise else 0.0}
     above = np.flatnonzero(agglomerates_)
     if above.size:
@@ -346,10 +383,16 @@ def claims(res):
     above = res["agg"]
     out = []
     ok = bool(small.any()) and not bool(np.any(res["agg"][small]))
+    if res["noise"] is None:
+        detail = ", ".join(f"{e:.0e}: {x:+.3f}" for e, x in
+                           zip(eps[small], res["excess"][small])) + f" ({noise_note(res)})"
+    else:
+        detail = ", ".join(f"{e:.0e}: {x:+.3f} (mean size {m - res['ref']:+.3f}, 2 x spread "
+                           f"of two draws there {g:.3f})" for e, x, m, g in
+                           zip(eps[small], res["excess"][small], res["mean"][small],
+                               res["margins"][small]))
     out.append(("No agglomeration at small eps (below 1e-8 J)",
-                f"excess mean size over the 1e-16 reference at eps < 1e-8: "
-                f"{', '.join(f'{e:.0e}: {x:+.3f}' for e, x in zip(eps[small], res['excess'][small]))}"
-                f" ({noise_note(res)})", yes(ok)))
+                f"excess mean size over the 1e-16 reference at eps < 1e-8: {detail}", yes(ok)))
     if np.isfinite(res["onset_hi"]):
         lo, hi = res["onset_lo"], res["onset_hi"]
         inside = (hi >= PAPER["onset"] / 10) and ((not np.isfinite(lo)) or lo <= PAPER["onset"] * 10)
@@ -389,7 +432,7 @@ def cycle_rows(runs, out):
     """analysis.valve_cycles' rows of every run (eps added), written to backflow_cycles.csv."""
     rows = []
     for r in runs:
-        for c in valve_cycles.cycles(r["folder"]):
+        for c in run_cycles(r):
             rows.append(dict(eps=r["eps"], **{k: v for k, v in c.items() if k != "run"}))
     if rows:
         write_rows(os.path.join(out, "backflow_cycles.csv"), list(rows[0]),
@@ -418,36 +461,70 @@ def cycles_section(rows):
     return lines
 
 
-def noise_section(noise):
+def pct(x):
+    return "n/a" if not np.isfinite(x) else f"{x:.1%}"
+
+
+def noise_section(noise, runs):
     if noise is None:
         return ["No second draw given (`--draws`): the claims' differences are not measured "
                 "against the noise of the random start."]
     lines = [f"Two draws (seed 1 here, seed {noise['seed']} in `--draws`) at each eps both "
-             f"hold; the threshold of a claim is twice the largest spread: mean size "
-             f"{2 * noise['mean']:.3f}, near/elsewhere {2 * noise['near_far']:.3f}.", "",
-             "| eps [J] | mean size, draw 1 / 2 | spread | near/elsewhere, draw 1 / 2 | spread |",
-             "|---|---|---|---|---|"]
+             f"hold. A difference in mean size at an eps counts where it exceeds twice the "
+             f"spread of the draw nearest in log10 eps; the rise of Fig. 5, near/elsewhere "
+             f"and backflow take twice the largest spread: mean size {2 * noise['mean']:.3f}, "
+             f"near/elsewhere {2 * noise['near_far']:.3f}, mean backflow "
+             f"{2 * noise['backflow']:.1%} (points).", "",
+             "| eps [J] | mean size, draw 1 / 2 | spread | near/elsewhere, draw 1 / 2 | spread "
+             "| mean backflow, draw 1 / 2 | spread |",
+             "|---|---|---|---|---|---|---|"]
     for r in noise["rows"]:
         lines.append(f"| {r['eps']:.0e} | {r['mean'][0]:.3f} / {r['mean'][1]:.3f} | "
                      f"{r['d_mean']:.3f} | {r['near_far'][0]:.2f} / {r['near_far'][1]:.2f} | "
-                     f"{r['d_near_far']:.2f} |")
+                     f"{r['d_near_far']:.2f} | {pct(r['backflow'][0])} / "
+                     f"{pct(r['backflow'][1])} | {pct(r['d_backflow'])} |")
+    # not in the paper: do agglomerates hold the valves open? every run's backflow (both
+    # draws where there are two) against the reference run's
+    ref = mean_backflow(runs[0])
+    if np.isfinite(ref):
+        drawn = {r["eps"]: r["backflow"] for r in noise["rows"]}
+        margin = 2 * noise["backflow"]
+        lines += ["", f"Agglomerates holding the valves open (not in the paper): mean backflow "
+                      f"above the {runs[0]['eps']:.0e} J reference ({pct(ref)}), both draws "
+                      f"where there are two, against twice the largest spread "
+                      f"({margin:.1%}):", ""]
+        for r in runs[1:]:
+            both = drawn.get(r["eps"], (mean_backflow(r),))
+            rise = [100 * (b - ref) for b in both]
+            lines.append(f"* {r['eps']:.0e} J: " + " / ".join(f"{x:+.1f}" for x in rise) +
+                         f" points{' (one draw)' if len(both) == 1 else ''}: "
+                         f"{yes(min(rise) > 100 * margin)}")
     return lines
 
 
 def compare_section(label, runs, other, t_report, res):
-    """This sweep beside another at the eps both hold: mean size and near/elsewhere, each
-    difference against twice the draws' spread."""
+    """This sweep beside another at the eps both hold: mean size, near/elsewhere and mean
+    backflow, each difference against twice the draws' spread (the mean size's near that
+    eps)."""
     lines = [f"### {label}", "",
              f"| eps [J] | mean size here / {label} | difference | beyond 2 x spread | "
-             f"near/elsewhere here / {label} | difference | beyond 2 x spread |",
-             "|---|---|---|---|---|---|---|"]
-    def beyond(d, margin):
-        return "unmeasured" if res["noise"] is None else ("**yes**" if abs(d) > margin else "no")
+             f"near/elsewhere here / {label} | difference | beyond 2 x spread | "
+             f"mean backflow here / {label} | difference | beyond 2 x spread |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    noise = res["noise"]
 
-    for e, (m1, m2), (n1, n2) in paired(runs, other, t_report):
+    def beyond(d, margin):
+        return "unmeasured" if noise is None else ("**yes**" if abs(d) > margin else "no")
+
+    for e, v in paired(runs, other, t_report):
+        (m1, m2), (n1, n2), (b1, b2) = v["mean"], v["near_far"], v["backflow"]
+        m_margin = 2 * spread_at(noise, e) if noise else 0.0
+        b_margin = 2 * noise["backflow"] if noise else 0.0
         lines.append(f"| {e:.0e} | {m1:.3f} / {m2:.3f} | {m2 - m1:+.3f} | "
-                     f"{beyond(m2 - m1, res['margin'])} | {n1:.2f} / {n2:.2f} | {n2 - n1:+.2f} | "
-                     f"{beyond(n2 - n1, res['margin_near_far'])} |")
+                     f"{beyond(m2 - m1, m_margin)} | {n1:.2f} / {n2:.2f} | {n2 - n1:+.2f} | "
+                     f"{beyond(n2 - n1, res['margin_near_far'])} | {pct(b1)} / {pct(b2)} | "
+                     f"{100 * (b2 - b1):+.1f} points | "
+                     f"{beyond(b2 - b1, b_margin) if np.isfinite(b2 - b1) else 'n/a'} |")
     if len(lines) == 4:
         lines.append(f"(no eps in common with {label})")
     return lines
@@ -552,7 +629,7 @@ def main(argv=None):
     fig5(res, t_report, a.out)
     fig6(pick, last, scene, a.out)
     sections = [("The valve in every cycle", cycles_section(cycle_rows(runs, a.out))),
-                ("Noise: two draws", noise_section(noise))]
+                ("Noise: two draws", noise_section(noise, runs))]
     if a.compare:
         body = []
         for label, folder in a.compare:
