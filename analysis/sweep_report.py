@@ -193,8 +193,8 @@ def largest(values):
 
 def spread_at(noise, eps, key="mean"):
     """The spread of the draw nearest to eps in log10 eps: a difference at eps is judged
-    against the noise of its own size range (at 1e-9 J the mean size moves by hundredths
-    between draws, at 1e-6 J by units), not the largest of the sweep."""
+    against the noise of its own size range (at `small`, 15 s, the mean size moved by 0.17
+    between draws at 1e-9 J and by 3.0 at 1e-6 J), not the largest of the sweep."""
     row = min(noise["rows"], key=lambda r: abs(math.log10(r["eps"] / eps)))
     return row[f"d_{key}"]
 

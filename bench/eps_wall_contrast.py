@@ -13,9 +13,9 @@ particles (--seeds). Each run folder is OUT/wall-<none|same>-s<seed>/eps_<eps>/.
 run analysis.leaflet_accumulation: sticky particles and agglomerates in the sinus pockets and
 along the leaflets (near), on the leaflets, and their residence times, averaged over the
 --window. Writes OUT/contrast.csv (every run) and OUT/contrast.md: per eps, both cases'
-means over the draws, the difference (same - none), and the draws' spread (half the range
-between the two seeds, the larger of the two cases'); a difference counts where it exceeds
-twice that spread.
+means over the draws, the difference (same - none), and the draws' spread (largest minus
+smallest over the seeds, the larger of the two cases', as analysis.sweep_report and
+bench.valve_compare take it); a difference counts where it exceeds twice that spread.
 
 With ``--keep BASE`` each sweep keeps its runs' small outputs (analysis.sweep_keep) where the
 eps sweep's report finds them: eps_wall = 0 in ``BASE/main`` (seed 1, the eight-eps sweep of
@@ -99,7 +99,8 @@ def collect(args):
 
 def contrast(rows, eps, key):
     """(mean none, mean same, difference, spread) of one measure at one eps over the draws;
-    spread: half the range between the draws, the larger of the two cases'."""
+    spread: the range of the draws (largest minus smallest), the larger of the two cases'.
+    (Until 24 Dec 2026 half the range, which let a difference of one range count.)"""
     out = []
     for wall in ("none", "same"):
         v = np.array([r[key] for r in rows if r["eps"] == eps and r["wall"] == wall], float)
@@ -107,7 +108,7 @@ def contrast(rows, eps, key):
     if any(len(v) == 0 for v in out):
         return None
     means = [float(np.nanmean(v)) for v in out]
-    spread = max(0.5 * float(np.nanmax(v) - np.nanmin(v)) for v in out)
+    spread = max(float(np.nanmax(v) - np.nanmin(v)) for v in out)
     return means[0], means[1], means[1] - means[0], spread
 
 

@@ -258,6 +258,21 @@ def test_force_smoke_run(plugin_built, tmp_path):
     assert os.path.getmtime(log) == before
 
 
+def test_eps_wall_contrast_spread_is_the_range_of_the_draws():
+    """Draws 2 apart without the attraction, 1 apart with it: the spread is 2 (the larger
+    range), so a difference of 3 is within twice it and one of 5 beyond."""
+    from bench import eps_wall_contrast as ewc
+    rows = [{"wall": w, "seed": k, "eps": 1e-6, "near": v} for w, vals in
+            (("none", (10.0, 12.0)), ("same", (13.5, 14.5))) for k, v in enumerate(vals, 1)]
+    none, same, diff, spread = ewc.contrast(rows, 1e-6, "near")
+    assert (none, same, diff, spread) == (11.0, 14.0, 3.0, 2.0)
+    assert not abs(diff) > 2 * spread
+    moved = [dict(r, near=r["near"] + 2 * (r["wall"] == "same")) for r in rows]
+    _, _, diff, spread = ewc.contrast(moved, 1e-6, "near")
+    assert diff == 5.0 and abs(diff) > 2 * spread
+    assert ewc.contrast(rows, 1e-9, "near") is None
+
+
 def test_eps_wall_contrast_smoke_run(plugin_built, tmp_path):
     """bench.eps_wall_contrast end to end on tiny (one eps, 0.02 s, two draws, both cases):
     eps_wall reaches the decks (0 without, the run's scaled eps with), and with the
