@@ -512,6 +512,7 @@ def compare_section(label, runs, other, t_report, res):
              f"mean backflow here / {label} | difference | beyond 2 x spread |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     noise = res["noise"]
+    b_margin = 2 * noise["backflow"] if noise else 0.0
 
     def beyond(d, margin):
         return "unmeasured" if noise is None else ("**yes**" if abs(d) > margin else "no")
@@ -519,7 +520,6 @@ def compare_section(label, runs, other, t_report, res):
     for e, v in paired(runs, other, t_report):
         (m1, m2), (n1, n2), (b1, b2) = v["mean"], v["near_far"], v["backflow"]
         m_margin = 2 * spread_at(noise, e) if noise else 0.0
-        b_margin = 2 * noise["backflow"] if noise else 0.0
         lines.append(f"| {e:.0e} | {m1:.3f} / {m2:.3f} | {m2 - m1:+.3f} | "
                      f"{beyond(m2 - m1, m_margin)} | {n1:.2f} / {n2:.2f} | {n2 - n1:+.2f} | "
                      f"{beyond(n2 - n1, res['margin_near_far'])} | {pct(b1)} / {pct(b2)} | "
