@@ -168,7 +168,10 @@ double PairDMPFSI::init_one(int i, int j)
   const double rc = TWO_1_6 * rstar[i][j];
   rcrep_sq[i][j] = rc * rc;
   gradfac[i][j] = DMP::lucy_gradfac(domain->dimension, hvisc[i][j]);
-  cut[i][j] = MAX(rc, hvisc[i][j]);
+  // without viscosity the pair is the repulsion alone: reaching out to h would only list
+  // (and visit every step) pairs whose force is exactly zero, as the solid-solid contact's
+  // are beyond the lattice spacing
+  cut[i][j] = mu[i][j] > 0.0 ? MAX(rc, hvisc[i][j]) : rc;
   for (double **a : {kwall, rstar, mu, hvisc, rcrep_sq, gradfac, cut}) a[j][i] = a[i][j];
   computed[i][j] = 1;
   return cut[i][j];
@@ -238,16 +241,18 @@ void PairDMPFSI::compute(int eflag, int vflag)
     const int itype = type[i];
     const double m_i = rmass ? rmass[i] : mass[itype];
     const int *jlist = list->firstneigh[i];
-    for (int jj = 0; jj < list->numneigh[i]; jj++) {
+    const int jnum = list->numneigh[i];
+    const int nin = within_cutoff(i, jlist, jnum);
+    for (int k = 0; k < nin; k++) {
+      const int jraw = jlist[inside[k]];
       // bonded neighbours inside one solid body are weighted by special_bonds
       // lj (0 for 1-2 neighbours: the springs alone act between them)
-      const double factor = special_lj[sbmask(jlist[jj])];
+      const double factor = special_lj[sbmask(jraw)];
       if (factor == 0.0) continue;
-      const int j = jlist[jj] & NEIGHMASK;
+      const int j = jraw & NEIGHMASK;
       const int jtype = type[j];
       double del[3] = {x[i][0] - x[j][0], x[i][1] - x[j][1], dim == 3 ? x[i][2] - x[j][2] : 0.0};
       const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
-      if (rsq >= cutsq[itype][jtype]) continue;
       if (rsq < COINCIDE * COINCIDE * rstar[itype][jtype] * rstar[itype][jtype])
         error->one(FLERR,
                    "pair_style dmp/fsi: atoms {} and {} are {} apart, below {} r*: overlapping "
@@ -285,6 +290,33 @@ void PairDMPFSI::compute(int eflag, int vflag)
     }
   }
   if (vflag_fdotr) virial_fdotr_compute();
+}
+
+/* ----------------------------------------------------------------------
+   the positions in jlist of i's neighbours closer than the cutoff, in the
+   list's order, into inside[]; returns their count. Why a pass of its own:
+   about a third of a list's pairs lie in the skin, and in a moving fluid
+   which ones is a coin toss, so a branch per pair on the distance is
+   mispredicted often; here the test is an addition, and the force pass
+   sees only the pairs that interact (the same pairs, in the same order)
+------------------------------------------------------------------------- */
+
+int PairDMPFSI::within_cutoff(int i, const int *jlist, int jnum)
+{
+  if (jnum > (int) inside.size()) inside.resize(jnum);
+  double **x = atom->x;
+  const int *type = atom->type;
+  const double *cutsq_i = cutsq[type[i]];
+  const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
+  const bool three = domain->dimension == 3;
+  int n = 0;
+  for (int jj = 0; jj < jnum; jj++) {
+    const int j = jlist[jj] & NEIGHMASK;
+    const double dx = xi - x[j][0], dy = yi - x[j][1], dz = three ? zi - x[j][2] : 0.0;
+    inside[n] = jj;
+    n += (dx * dx + dy * dy + dz * dz) < cutsq_i[type[j]];
+  }
+  return n;
 }
 
 /* ----------------------------------------------------------------------

@@ -18,6 +18,8 @@ PairStyle(dmp/fsi,PairDMPFSI);
 
 #include "dmp_wall_mirror.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
 
 class PairDMPFSI : public DMP::NoSlipPair {
@@ -42,9 +44,11 @@ class PairDMPFSI : public DMP::NoSlipPair {
   double **cut;
   int *takes_part;    // types that appear in a dmp/fsi pair_coeff
   int **computed;     // init_one(i, j) was called this init: the pair is ours (input checks)
+  std::vector<int> inside;    // within_cutoff(): positions in jlist of the interacting pairs
 
   void allocate();
   double repulsion(int itype, int jtype, double rsq, double &energy) const;
+  int within_cutoff(int i, const int *jlist, int jnum);
 };
 
 }    // namespace LAMMPS_NS

@@ -45,7 +45,10 @@ DMP_TARGET_AVX512 void PairDMPSPH::eval_avx512()
    multiply-adds in both); what is summed into i and scattered to j is then
    added one pair at a time in the list's order, as eval_body does. Lanes
    past the list's end read the first neighbour again, and lanes beyond h
-   are computed and not added. Four lanes and not eight: an atom has about
+   are computed and masked to exact zeros, which the scatter adds (no
+   branch per lane: in a moving fluid, which pairs of the pruned list lie
+   beyond h changes from step to step, and such a branch is mispredicted
+   often; the sums are unchanged, bit for bit). Four lanes and not eight: an atom has about
    ten neighbours within h, which fill three passes of four.
 ------------------------------------------------------------------------- */
 
@@ -77,6 +80,12 @@ template <int NEWTON, int MIRROR, int CORE> DMP_TARGET_AVX2 inline void PairDMPS
   const __m256d rc = _mm256_set1_pd(uni_core_rc);
   const __m256d rmin = _mm256_set1_pd(DMP::SPH_CORE_RMIN * uni_core_rc);
   const __m256d w2 = _mm256_set1_pd(uni_core_w2);
+  // first[n]: the first n lanes set (a pass that reaches the end of the list holds n < 4)
+  const __m256d ones = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+  const __m256d zero = _mm256_setzero_pd();
+  const __m256d first[5] = {zero, _mm256_blend_pd(zero, ones, 0x1),
+                            _mm256_blend_pd(zero, ones, 0x3), _mm256_blend_pd(zero, ones, 0x7),
+                            ones};
 
   for (int ii = 0; ii < ld.inum; ii++) {
     const int i = ld.ilist[ii];
@@ -107,7 +116,8 @@ template <int NEWTON, int MIRROR, int CORE> DMP_TARGET_AVX2 inline void PairDMPS
       const __m256d dx = _mm256_sub_pd(xi, xj);
       const __m256d dy = _mm256_sub_pd(yi, yj);
       const __m256d rsq = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
-      const int lanes = _mm256_movemask_pd(_mm256_cmp_pd(rsq, cutsq, _CMP_LT_OQ)) & ((1 << n) - 1);
+      const __m256d live = _mm256_and_pd(_mm256_cmp_pd(rsq, cutsq, _CMP_LT_OQ), first[n]);
+      const int lanes = _mm256_movemask_pd(live);
       if (!lanes) continue;
 
       const __m256d r = _mm256_sqrt_pd(rsq);
@@ -142,9 +152,12 @@ template <int NEWTON, int MIRROR, int CORE> DMP_TARGET_AVX2 inline void PairDMPS
         }
       }
       const __m256d fvisc = _mm256_mul_pd(_mm256_mul_pd(visc_i, mrj), wfd);
-      const __m256d fx = _mm256_add_pd(_mm256_mul_pd(dx, fpress), _mm256_mul_pd(dvvx, fvisc));
-      const __m256d fy = _mm256_add_pd(_mm256_mul_pd(dy, fpress), _mm256_mul_pd(dvvy, fvisc));
-      const __m256d vw = _mm256_mul_pd(vdotr, wfd);
+      // lanes beyond h or past the list's end give exact zeros, which change no sum
+      const __m256d fx =
+          _mm256_and_pd(live, _mm256_add_pd(_mm256_mul_pd(dx, fpress), _mm256_mul_pd(dvvx, fvisc)));
+      const __m256d fy =
+          _mm256_and_pd(live, _mm256_add_pd(_mm256_mul_pd(dy, fpress), _mm256_mul_pd(dvvy, fvisc)));
+      const __m256d vw = _mm256_and_pd(live, _mm256_mul_pd(vdotr, wfd));
       alignas(32) double dr_i[4], dr_j[4];
       _mm256_store_pd(dr_i, _mm256_mul_pd(mj, vw));
       _mm256_store_pd(dr_j, _mm256_mul_pd(mi, vw));
@@ -155,7 +168,6 @@ template <int NEWTON, int MIRROR, int CORE> DMP_TARGET_AVX2 inline void PairDMPS
 
       // one pair at a time, in the list's order
       for (int k = 0; k < 4; k++) {
-        if (!(lanes & (1 << k))) continue;
         fi = _mm_add_pd(fi, fij[k]);
         drho_i += dr_i[k];
         if (NEWTON || j[k] < nlocal) {

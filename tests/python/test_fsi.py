@@ -53,3 +53,33 @@ def test_fsi_bad_coefficients_are_named(plugin_built, tmp_path):
     res = run_lmp(str(deck), check=False)
     assert res.returncode != 0
     assert "pair_coeff 1 2 for dmp/fsi: rstar = -0.0001 must be > 0" in res.stdout
+
+
+def _listed_pairs(tmp_path, mu, name):
+    """Pairs in dmp/fsi's neighbour list for one solid type on a periodic 10 x 10 square
+    lattice of spacing dx = 1e-4 m: repulsion cutoff 2^(1/6) r* = 1.05 dx, support h = 3 dx,
+    skin 0.1 dx; the viscous term, where mu > 0, reads d_rho."""
+    deck = tmp_path / f"in.{name}"
+    rstar = 1.05e-4 / 2 ** (1 / 6)
+    deck.write_text(f"include {ROOT}/inputs/include/dmpvalve.in\nunits si\ndimension 2\n"
+                    "boundary p p p\nlattice sq 1e-4\n"
+                    "region b block 0 10 0 10 -0.5 0.5\ncreate_box 1 b\n"
+                    f"include {ROOT}/inputs/include/sph_state.in\n"
+                    "create_atoms 1 box\nmass 1 1e-5\nset group all d_rho 1000\n"
+                    "neighbor 1e-5 bin\n"
+                    f"pair_style dmp/fsi\npair_coeff 1 1 1e-4 {rstar!r} {mu} 3e-4\n"
+                    "run 0\n")
+    out = run_lmp(str(deck)).stdout
+    return int(out.split("Total # of neighbors =")[1].split()[0])
+
+
+def test_a_pair_without_viscosity_lists_only_its_repulsion_range(plugin_built, tmp_path):
+    """With mu = 0 (the valve's solid-solid contact) the pair is the repulsion alone, so its
+    cutoff is 2^(1/6) r*: the four nearest lattice neighbours (two per atom in a half
+    list), not the pairs out to h that would only be visited for a zero force. With mu > 0
+    the cutoff is h: every pair within 3.1 dx (lattice vectors (a, b) with a^2 + b^2 <=
+    9.61, half of them)."""
+    assert _listed_pairs(tmp_path, 0.0, "contact") == 2 * 100
+    within_h = sum(1 for a in range(-3, 4) for b in range(-3, 4)
+                   if 0 < a * a + b * b <= 3.1 ** 2)
+    assert _listed_pairs(tmp_path, 0.0035, "viscous") == within_h // 2 * 100
