@@ -5,6 +5,7 @@ import pytest
 
 from bench import plugin_ab
 from conftest import LMP
+from dmpvalve import lmp
 
 
 def test_same_build_twice(plugin_built, tmp_path):
@@ -26,3 +27,20 @@ def test_missing_plugin_is_named(tmp_path, capsys):
     with pytest.raises(SystemExit):
         plugin_ab.parse_args([str(tmp_path / "nope.so")])
     assert "plugin '" + str(tmp_path / "nope.so") + "' does not exist" in capsys.readouterr().err
+
+
+def test_valve_window_of_the_same_build_is_the_same_trajectory(plugin_built, tmp_path):
+    """--scene valve: the first build writes the restart once, every window continues from
+    it for --steps steps and dumps its last frame at %.17g; one build twice gives the same
+    frame byte for byte ("yes"), and a frame that differs is flagged."""
+    out = tmp_path / "ab"
+    results = plugin_ab.main([plugin_built, plugin_built, "--scene", "valve", "--preset", "tiny",
+                              "--start", "0.002", "--steps", "40", "--repeats", "1",
+                              "--lmp", LMP, "--out", str(out)])
+    runs = [t for ts in results.values() for t in ts]
+    assert len(runs) == 2 and all(t["same"] for t in runs)
+    logs = [lmp.read_log(str(out / f"{k}_r0" / "window.log"))[-1] for k in "AB"]
+    assert [r["steps"] for r in logs] == [40, 40]
+    assert "| yes |" in (out / "ab.md").read_text()
+    results["B:x"] = [dict(runs[0], same=False)]
+    assert "| **no** |" in plugin_ab.table(results)
