@@ -16,7 +16,7 @@ export OMPI_ALLOW_RUN_AS_ROOT := 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export OMP_NUM_THREADS := 1
 
-.PHONY: all setup build peer host-2025 build-2025 lint test test-unit test-python test-2025 test-unit-2025 test-python-2025 run run-quick sweep sweep-draws sweep-contrast sweep-viscous sweep-report validation bench bench-valve convergence clean format format-check
+.PHONY: all setup build peer host-2025 build-2025 lint test test-unit test-python test-2025 test-unit-2025 test-python-2025 run run-quick sweep sweep-draws sweep-contrast sweep-viscous sweep-ab2 sweep-steps sweep-report validation bench bench-valve convergence clean format format-check
 
 all: build
 
@@ -94,42 +94,70 @@ run-quick: build
 	$(PY) -m analysis.valve_plots $(RESULTS)/valve-quick
 
 # The reproduction of the paper's eps sweep (doc/sweep.md): the shipped default
-# scene (small, the mixed damping reading), 15 s per eps, the paper's eight eps,
-# two runs at a time on one rank each (about 2 h 15 min on 2 cores). The dumps go
-# to results/sweep; each finished run's small outputs and the report (Figs. 3-6,
-# report.md) to bench/results/sweep/main, which is committed: the sweep resumes
-# from what that folder holds, on any machine. SWEEP_ARGS adds options of
-# analysis.sweep. sweep-draws, sweep-contrast and sweep-viscous run the report's
-# other parts (the second draw, the eps_wall contrast with two draws, the other
-# damping reading), about 30 min per run on one core, into the same folder;
-# sweep-report redoes the report from the committed folders alone.
+# scene (small, the mixed damping reading, density predict at 0.0625 h/c0), 15 s per
+# eps, the paper's eight eps, two runs at a time on one rank each (about 2 h 30 min on
+# 2 cores). The dumps go to results/sweep; each finished run's small outputs and the
+# report (Figs. 3-6, report.md) to bench/results/sweep/main, which is committed: the
+# sweep resumes from what that folder holds, on any machine. SWEEP_ARGS adds options of
+# analysis.sweep. sweep-draws, sweep-contrast and sweep-viscous run the report's other
+# parts (the second draw, the eps_wall contrast with two draws, the other damping
+# reading), about 30 min per run on one core, into the same folder; sweep-ab2 the sweep
+# at density ab2, 0.125 h/c0 (89 min), its draws, report and sweep-steps (every
+# observable against the default's, doc/fix_dmp_sph.md); sweep-report redoes the report
+# from the committed folders alone. Every part is pinned to its step.
 SWEEP_ARGS ?=
 SWEEP_KEEP = bench/results/sweep
 SWEEP_RUN = --preset small --time 15 --nframes 150 --jobs $(NPROC) --np 1
+SWEEP_PREDICT = --var density=predict --var cfl=0.0625
+SWEEP_AB2 = --var density=ab2 --var cfl=0.125
 # the eps of the second draws and of the contrast: 1e-6 J and the eps just above the onset
 SWEEP_NOISE_EPS ?= 1e-6 1e-9
 sweep: build
 	$(PY) -m analysis.sweep --out $(RESULTS)/sweep --keep $(SWEEP_KEEP)/main $(SWEEP_RUN) \
-	    $(SWEEP_ARGS)
+	    $(SWEEP_PREDICT) $(SWEEP_ARGS)
+
+sweep-ab2: build
+	$(PY) -m analysis.sweep --out $(RESULTS)/sweep-ab2 --keep $(SWEEP_KEEP)/ab2 $(SWEEP_RUN) \
+	    $(SWEEP_AB2) --no-report $(SWEEP_ARGS)
+	$(PY) -m analysis.sweep --out $(RESULTS)/sweep-ab2-seed2 --keep $(SWEEP_KEEP)/ab2-seed2 \
+	    $(SWEEP_RUN) $(SWEEP_AB2) --seed 2 --eps $(SWEEP_NOISE_EPS) 2e-5 --no-report $(SWEEP_ARGS)
+	$(PY) -m analysis.sweep_report $(SWEEP_KEEP)/ab2 --draws $(SWEEP_KEEP)/ab2-seed2 \
+	    --compare predict=$(SWEEP_KEEP)/main
+	$(MAKE) sweep-steps
+
+# every observable of a run, ab2's step against the default's, at the two eps both sweeps
+# drew twice, and at 2e-5 J, where ab2's drew twice: bench/results/sweep/ab2-compare/EPS
+sweep-steps:
+	@for e in 1e-06 1e-09; do \
+	  $(PY) -m bench.valve_compare --ref predict-0.0625 --times 3 7.5 12.5 \
+	    --run predict-0.0625=$(SWEEP_KEEP)/main/eps_$$e --run predict-0.0625=$(SWEEP_KEEP)/seed2/eps_$$e \
+	    --run ab2-0.125=$(SWEEP_KEEP)/ab2/eps_$$e --run ab2-0.125=$(SWEEP_KEEP)/ab2-seed2/eps_$$e \
+	    --out $(SWEEP_KEEP)/ab2-compare/$$e || exit 1; \
+	done
+	$(PY) -m bench.valve_compare --ref predict-0.0625 --times 3 7.5 12.5 \
+	    --run predict-0.0625=$(SWEEP_KEEP)/main/eps_2e-05 --run ab2-0.125=$(SWEEP_KEEP)/ab2/eps_2e-05 \
+	    --run ab2-0.125=$(SWEEP_KEEP)/ab2-seed2/eps_2e-05 --out $(SWEEP_KEEP)/ab2-compare/2e-05
 
 sweep-draws: build
 	$(PY) -m analysis.sweep --out $(RESULTS)/sweep-seed2 --keep $(SWEEP_KEEP)/seed2 \
-	    $(SWEEP_RUN) --seed 2 --eps $(SWEEP_NOISE_EPS) --no-report $(SWEEP_ARGS)
+	    $(SWEEP_RUN) $(SWEEP_PREDICT) --seed 2 --eps $(SWEEP_NOISE_EPS) --no-report $(SWEEP_ARGS)
 
 sweep-contrast: build
 	$(PY) -m bench.eps_wall_contrast --preset small --time 15 --nframes 150 --jobs $(NPROC) \
 	    --eps $(SWEEP_NOISE_EPS) --window last-cycle --out $(RESULTS)/eps-wall-contrast \
-	    --keep $(SWEEP_KEEP)
+	    --keep $(SWEEP_KEEP) $(SWEEP_PREDICT)
 
 sweep-viscous: build
 	$(PY) -m analysis.sweep --out $(RESULTS)/sweep-viscous --keep $(SWEEP_KEEP)/viscous \
-	    $(SWEEP_RUN) --var damping=viscous --eps 1e-16 1e-8 1e-6 --no-report $(SWEEP_ARGS)
+	    $(SWEEP_RUN) $(SWEEP_PREDICT) --var damping=viscous --eps 1e-16 1e-8 1e-6 --no-report \
+	    $(SWEEP_ARGS)
 
 sweep-report:
 	$(PY) -m analysis.sweep_report $(SWEEP_KEEP)/main \
 	    $(if $(wildcard $(SWEEP_KEEP)/seed2/sweep.json),--draws $(SWEEP_KEEP)/seed2) \
 	    $(if $(wildcard $(SWEEP_KEEP)/eps-wall-s1/sweep.json),--compare eps_wall=$(SWEEP_KEEP)/eps-wall-s1) \
-	    $(if $(wildcard $(SWEEP_KEEP)/viscous/sweep.json),--compare viscous=$(SWEEP_KEEP)/viscous)
+	    $(if $(wildcard $(SWEEP_KEEP)/viscous/sweep.json),--compare viscous=$(SWEEP_KEEP)/viscous) \
+	    $(if $(wildcard $(SWEEP_KEEP)/ab2/sweep.json),--compare ab2=$(SWEEP_KEEP)/ab2)
 
 # The validation profile plot (the first main job): Poiseuille start-up at
 # three resolutions against the series solution.

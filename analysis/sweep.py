@@ -47,6 +47,7 @@ from analysis import run_check, sweep_keep
 from analysis.cli import UserError, positive, var_option
 from analysis.valve_job import read_json, write_json_atomic
 from analysis.run_record import scene_default
+from geometry import rules
 from geometry import scene as scenes
 from geometry.params import GeometryError
 
@@ -61,11 +62,21 @@ def eps_label(eps):
     return f"eps_{eps:.3g}".replace("+", "")
 
 
+def run_step(args):
+    """The fluid's step the runs take: {density, cfl} from -var density and -var cfl or, where
+    not given, the deck's defaults for the preset (geometry.rules.default_step); cfl None
+    with -var dt."""
+    deck, given = lmp.deck_defaults(VALVE_DECK), dict(args.var)
+    density, cfl = rules.default_step(args.preset, given.get("density", deck["density"]),
+                                      given.get("cfl", deck["cfl"]))
+    return {"density": density, "cfl": None if "dt" in given else cfl}
+
+
 def run_parameters(args, scene):
     """What decides a run's result: compared with done.json to skip or refuse a folder."""
     return {"preset": args.preset, "seed": args.seed, "time": args.time,
             "period": args.period, "nframes": args.nframes, "eps_scale": args.eps_scale,
-            "dx": scene.dx, "np": args.np, "vars": dict(args.var)}
+            "dx": scene.dx, "np": args.np, "vars": dict(args.var), "step": run_step(args)}
 
 
 def eps_for_run(eps, how, scene):
@@ -157,7 +168,16 @@ class Run:
         except ValueError as exc:
             raise SweepError(f"{path} is unreadable ({exc}): remove it to run eps={self.eps:g} "
                              "again (its folder is then cleared)") from None
-        if done.get("params") != self.params:
+        there = sweep_keep.with_step(done.get("params", {}), os.path.dirname(path))
+        if there.get("step") != self.params["step"] and there.get("step") is not None:
+            s, h = there["step"], self.params["step"]
+            raise SweepError(
+                f"{os.path.dirname(path)} holds a run at density {s['density']}, cfl "
+                f"{s['cfl']}; this sweep runs density {h['density']}, cfl {h['cfl']} (given, "
+                f"or the deck's default for preset {self.params['preset']}): give it another "
+                f"--out and --keep, or --var density={s['density']} --var cfl={s['cfl']} to "
+                f"go on with that run's step")
+        if there != sweep_keep.with_step(self.params):
             raise SweepError(
                 f"{os.path.dirname(path)} holds a finished run with other parameters "
                 f"({done.get('params')} instead of {self.params}); give another --out "
@@ -364,7 +384,7 @@ def write_index(args, runs, geom, wall_total=None):
                              "again; only the wall time it summed is lost)") from None
     index = {"preset": args.preset, "seed": args.seed, "time": args.time,
              "period": args.period, "eps_scale": args.eps_scale, "np": args.np,
-             "jobs": args.jobs, "geom": geom, "vars": dict(args.var),
+             "jobs": args.jobs, "geom": geom, "vars": dict(args.var), "step": run_step(args),
              "runs": [{"eps": r.eps, "eps_run": r.eps_run,
                        "folder": os.path.relpath(r.folder, args.out)} for r in runs],
              "wall_total_s": old.get("wall_total_s", 0.0) + (wall_total or 0.0)}

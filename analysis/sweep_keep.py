@@ -35,6 +35,7 @@ import numpy as np
 from analysis import density_deviation, leaflet_accumulation, valve_cycles, valve_plots
 from analysis.cli import UserError, run_main, write_rows
 from analysis.dumps import read_frames
+from analysis.run_record import read_run_record
 from analysis.valve_job import copy_atomic, read_json, write_json_atomic
 from dmpvalve.paths import ROOT
 from geometry import scene as scenes
@@ -202,7 +203,31 @@ def kept_wall(keep):
 
 
 # what makes two indexes one sweep (np and jobs may differ between its jobs)
-SAME_SWEEP = ("preset", "seed", "time", "period", "eps_scale", "vars")
+SAME_SWEEP = ("preset", "seed", "time", "period", "eps_scale", "vars", "step")
+# the -var options of the fluid's step: runs and sweeps are told apart by the step they took
+# (the "step" entry: density rule and cfl), not by whether it was given or the deck's default,
+# so that a run of the default before a change of the default is not taken for one after it
+STEP_VARS = ("density", "cfl")
+
+
+def recorded_step(folder):
+    """{density, cfl} a finished run took, from its valve_run.txt (cfl None where a dt was
+    given); None where the folder holds no record."""
+    rec = read_run_record(folder)
+    if "density" not in rec:
+        return None
+    cfl = rec.get("cfl", "none")
+    return {"density": rec["density"], "cfl": None if cfl == "none" else float(cfl)}
+
+
+def with_step(params, folder=None):
+    """params (a run's, or a sweep index) as compared: the vars without those of the step,
+    and the step, its own or (written before there was one) the record's in folder."""
+    out = dict(params, vars={k: v for k, v in params.get("vars", {}).items()
+                             if k not in STEP_VARS})
+    if "step" not in out and folder is not None:
+        out["step"] = recorded_step(folder)
+    return out
 
 
 def merged_runs(keep_path, index):
@@ -211,11 +236,14 @@ def merged_runs(keep_path, index):
     kept index and never drops the runs it did not run. Refuses an index of another sweep."""
     old = read_json(keep_path) if os.path.isfile(keep_path) else {"runs": []}
     if old["runs"]:
-        differ = [k for k in SAME_SWEEP if k in old and old[k] != index.get(k)]
+        keep = os.path.dirname(keep_path)
+        old = with_step(old, os.path.join(keep, old["runs"][0]["folder"]))
+        new = with_step(index)
+        differ = [k for k in SAME_SWEEP if k in old and k in new and old[k] != new[k]]
         if differ:
             k = differ[0]
             raise UserError(f"{keep_path} is of another sweep ({k} {old.get(k)!r} there, "
-                            f"{index.get(k)!r} here): give this sweep a kept folder of its own")
+                            f"{new.get(k)!r} here): give this sweep a kept folder of its own")
     runs = {r["folder"]: r for r in old["runs"]}
     runs.update({r["folder"]: r for r in index["runs"]})
     return sorted(runs.values(), key=lambda r: r["eps"])

@@ -35,7 +35,7 @@ import shutil
 import subprocess
 import time
 
-from bench.valve_speed_error import DEFAULTS
+from bench.valve_speed_error import DEFAULTS, default_cfl
 from dmpvalve.paths import VALVE_DECK
 from dmpvalve import lmp
 from geometry import scene as scenes
@@ -51,8 +51,8 @@ def log(msg=""):
 
 def run_valve(args, name, geom, nprocs, steps, extra=None, perf=None):
     """inputs/valve.in for a given number of steps -> a row of runs.csv."""
-    st = scenes.load(geom).step(respa=(extra or {}).get("respa", DEFAULTS["respa"]),
-                                cfl=DEFAULTS["cfl"])
+    scene = scenes.load(geom)
+    st = scene.step(respa=(extra or {}).get("respa", DEFAULTS["respa"]), cfl=default_cfl(scene))
     dt, respa = st["dt"], st["respa"]
     folder = os.path.join(args.out, "logs", name)
     os.makedirs(folder, exist_ok=True)

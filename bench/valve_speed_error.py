@@ -58,6 +58,7 @@ from analysis.run_record import read_run_record
 from analysis.valve_plots import read_series
 from dmpvalve.paths import VALVE_DECK
 from dmpvalve import lmp
+from geometry import rules
 from geometry import scene as scenes
 
 PERIOD = 0.6
@@ -73,7 +74,13 @@ def setting(name, preset, dt_sp=1.0, respa=1, c0=None, skin=None, cfl=None, seed
 
 # the shipped defaults, as inputs/valve.in declares them
 _DECK = lmp.deck_defaults(VALVE_DECK)
-DEFAULTS = dict(respa=_DECK["respa"], cfl=float(_DECK["cfl"]), skin=float(_DECK["skin"]))
+DEFAULTS = dict(respa=_DECK["respa"], skin=float(_DECK["skin"]))
+
+
+def default_cfl(scene):
+    """The deck's acoustic factor for the scene's preset: its density rule's default step
+    (-var density auto, -var cfl auto: geometry.rules.default_step)."""
+    return rules.default_step(scene.preset, _DECK["density"], _DECK["cfl"])[1]
 
 SETTINGS = [
     setting("ref", "small", dt_sp=0.5, role="reference"),
@@ -109,7 +116,7 @@ def is_default(s, scene):
     """Whether a setting is what inputs/valve.in runs when told nothing: its springs'
     sub-steps by the deck's rule (respa auto: 1 at tiny and small, where the default is then
     also the paper's scheme, Verlet at the smaller of the springs' and the acoustic step)."""
-    n = scene.step(respa=DEFAULTS["respa"], cfl=DEFAULTS["cfl"])["respa"]
+    n = scene.step(respa=DEFAULTS["respa"], cfl=default_cfl(scene))["respa"]
     return (s["respa"] == n and s["dt_sp"] == n and s["seed"] == 1 and s["subcycle"] == "lsm"
             and not (s["c0"] or s["cfl"] or s["skin"]) and s["role"] != "reference")
 
@@ -117,7 +124,7 @@ def is_default(s, scene):
 def knobs(s, scene):
     """What a setting runs with: its own c0, cfl and skin or the deck's, and the step the
     deck's rule gives for dt_sp springs' steps (geometry.rules; dt_sp too)."""
-    c0, cfl = s["c0"] or scene.value("c0"), s["cfl"] or DEFAULTS["cfl"]
+    c0, cfl = s["c0"] or scene.value("c0"), s["cfl"] or default_cfl(scene)
     st = scene.step(respa=s["dt_sp"], cfl=cfl, c0=c0)
     return dict(dt=st["dt"], dt_sp=st["dt_sp"], c0=c0, cfl=cfl,
                 skin=s["skin"] or DEFAULTS["skin"])

@@ -108,9 +108,10 @@ SPRING_STEP = Formula("dt_sp", "1.0/sqrt(12.0*v_Kb_leaf/v_mass_solid)",
 ACOUSTIC_STEP = Formula("dt_ac", "v_cfl*v_h/v_c0", "acoustic limit cfl h/c0 (s)")
 # the springs' sub-steps per step by default (-var respa auto): the fewest that keep the
 # springs' step dt/N within dt_sp when dt is the acoustic limit. Under the similarity rules
-# the springs' step grows as dx^2 and the fluid's as dx, so this is 1 (run_style verlet: no
-# sub-cycling, whose inner passes would buy nothing) at tiny and small, 2 at medium and 3 at
-# the paper's dx (cfl 0.0625); the small factor keeps an exact ratio from rounding up
+# the springs' step grows as dx^2 and the fluid's as dx, so at predict's 0.0625 h/c0 this is
+# 1 (run_style verlet: no sub-cycling, whose inner passes would buy nothing) at tiny and
+# small, 2 at medium and 3 at the paper's dx; with ab2 at 0.125 h/c0, 2 at small. The
+# small factor keeps an exact ratio from rounding up
 RESPA_AUTO = Formula("respa_auto", "1+(v_dt_ac>v_dt_sp)*(ceil(v_dt_ac/v_dt_sp*(1-1e-12))-1)",
                      "springs' sub-steps by default (-var respa auto): ceil(dt_ac/dt_sp)")
 # the step the deck takes unless told (-var dt): respa spring steps (respa sub-steps of
@@ -119,6 +120,24 @@ DECK_STEP = Formula("dt_auto",
                     "(v_dt_ac<v_respa*v_dt_sp)*v_dt_ac+(v_dt_ac>=v_respa*v_dt_sp)*v_respa*v_dt_sp",
                     "default dt: respa springs' steps, at most the acoustic limit (s)")
 STEP_RULES = (SPRING_STEP, ACOUSTIC_STEP, RESPA_AUTO, DECK_STEP)
+
+
+# the fluid's step inputs/valve.in takes by default (-var density auto, -var cfl auto;
+# doc/fix_dmp_sph.md, "The sweep at ab2's step"): the density rule by preset (predict at
+# every preset: ab2 at twice the step was judged on the sweep and not adopted) and each
+# rule's step in h/c0
+DEFAULT_DENSITY = {}
+DEFAULT_DENSITY_OTHER = "predict"
+DEFAULT_CFL = {"ab2": 0.125, "predict": 0.0625, "halfstep": 0.0625}
+
+
+def default_step(preset, density="auto", cfl="auto"):
+    """(density rule, cfl) the deck runs `preset` with, for its -var density and -var cfl
+    (auto, or a value given)."""
+    rule = DEFAULT_DENSITY.get(preset, DEFAULT_DENSITY_OTHER) if density == "auto" else density
+    if rule not in DEFAULT_CFL:
+        raise ValueError(f"density {rule!r}: the deck's rules are {sorted(DEFAULT_CFL)}")
+    return rule, DEFAULT_CFL[rule] if str(cfl) == "auto" else float(cfl)
 
 
 def as_referenced(value):

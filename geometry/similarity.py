@@ -61,7 +61,7 @@ def preset_values(preset):
              leaf_free=lay["leaf_free"], flex_free=lay["flex_free"])
     vals = {"Kb_leaf": d["Kb_leaf"], "mass_solid": d["mass_solid"], "h": d["h"], "c0": d["c0"]}
     deck = deck_defaults(VALVE_DECK)
-    cfl = float(deck["cfl"])
+    cfl = rules.default_step(preset, deck["density"], deck["cfl"])[1]
     rd, r1 = rules.steps(vals, respa=deck["respa"], cfl=cfl), rules.steps(vals, respa=1, cfl=cfl)
     v.update(dt_sp=rd["dt_sp"], dt_ac=rd["dt_ac"], respa=rd["respa"], dt_default=rd["dt"],
              dt_verlet=r1["dt"], binding="acoustic" if rd["dt"] == rd["dt_ac"] else "springs")

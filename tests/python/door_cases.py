@@ -113,7 +113,7 @@ DECKS = [
     deck_case("range-dt-negative", "valve deck with -var dt -1e-5",
               "dt = -1e-5 must be a number > 0", {"dt": "-1e-5"}),
     deck_case("range-cfl-above", "valve deck with -var cfl 0.5, above fix dmp/sph's 0.25",
-              "cfl = 0.5 must be a number in (0, 0.25]", {"cfl": "0.5"}),
+              "cfl = 0.5 must be auto or a number in (0, 0.25]", {"cfl": "0.5"}),
     deck_case("range-eps-negative", "valve deck with -var eps -1e-6",
               "eps = -1e-6 must be a number >= 0", {"eps": "-1e-6"}),
     deck_case("range-eps-wall-nan", "valve deck with -var eps_wall nan",
@@ -257,6 +257,13 @@ TOOLS = [
               "is of another sweep (time", ["analysis.sweep", "--out", "{TMP}/sw", "--geom",
                                             "{GEOM}", "--eps", "3e-7", "--time", "7",
                                             "--keep", "{SWEEP}", "--dry-run"]),
+    tool_case("sweep-keep-other-step", "analysis.sweep --keep a kept run of another fluid "
+              "step (density predict, cfl 0.0625: tiny's default) with -var density ab2 "
+              "(cfl auto: 0.125)", "holds a run at density predict, cfl 0.0625; this sweep runs "
+              "density ab2, cfl 0.125", ["analysis.sweep", "--out", "{TMP}/sw", "--geom",
+                                         "{GEOM}", "--preset", "tiny", "--eps", "1e-7", "--time",
+                                         "0.001", "--var", "density=ab2", "--keep", "{SWEEP}",
+                                         "--dry-run"]),
     tool_case("sweep-foreign-outputs", "analysis.sweep over a run folder whose outputs it did "
               "not write", "holds the outputs of a run this sweep did not start",
               ["analysis.sweep", "--out", "{TMP}/sw", "--eps", "1e-7", "--dry-run"],

@@ -20,11 +20,11 @@ def test_defaults_marked_on_the_plot_are_the_decks(tiny_scene):
         sc = tiny_scene if preset == "tiny" else scenes.ensure("small", 1, png=False)
         dflt = [s for s in vse.SETTINGS if s["preset"] == preset and vse.is_default(s, sc)]
         assert len(dflt) == 1, (preset, dflt)
-        n = sc.step(respa=vse.DEFAULTS["respa"], cfl=vse.DEFAULTS["cfl"])["respa"]
+        n = sc.step(respa=vse.DEFAULTS["respa"], cfl=vse.default_cfl(sc))["respa"]
         s = dflt[0]
         assert s["respa"] == s["dt_sp"] == n and s["c0"] is None and s["skin"] is None
         k = vse.knobs(s, sc)
-        assert k["dt"] == sc.step(respa=vse.DEFAULTS["respa"], cfl=vse.DEFAULTS["cfl"])["dt"]
+        assert k["dt"] == sc.step(respa=vse.DEFAULTS["respa"], cfl=vse.default_cfl(sc))["dt"]
 
 
 def test_pareto_front_keeps_only_the_unbeaten():
@@ -95,8 +95,8 @@ def test_scaling_smoke_run(plugin_built, tmp_path):
     shipped = [r for r in rows if r["name"] == "profile-shipped"][0]
     verlet = [r for r in rows if r["name"] == "profile-verlet"][0]
     from geometry import scene as scenes
-    auto = scenes.load(scenes.scene_folder("tiny", 1)).step(respa=vse.DEFAULTS["respa"],
-                                                            cfl=vse.DEFAULTS["cfl"])["respa"]
+    tiny = scenes.load(scenes.scene_folder("tiny", 1))
+    auto = tiny.step(respa=vse.DEFAULTS["respa"], cfl=vse.default_cfl(tiny))["respa"]
     assert shipped["respa"] == auto and verlet["respa"] == 1
     before = [r for r in rows if r["name"] == "profile-before-16"][0]
     assert before["respa"] == 4

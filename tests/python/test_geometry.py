@@ -456,16 +456,18 @@ def test_data_file_loads_in_lammps(plugin_built, tmp_path, preset):
 @pytest.mark.parametrize("preset, n", [("tiny", 1), ("small", 1), ("medium", 2), ("paper", 3)])
 def test_respa_auto_takes_the_fewest_springs_steps(scenes, preset, n):
     """respa auto (the deck's default): the fewest springs' sub-steps N with N dt_sp >= dt_ac,
-    so that dt is the acoustic limit; under the similarity rules none at tiny and small,
-    where the springs' step (~ dx^2) is longer than the fluid's (~ dx)."""
+    so that dt is the acoustic limit of the preset's default density rule (predict, 0.0625
+    h/c0): none at tiny and small, where the springs' step (~ dx^2) is longer than the
+    fluid's (~ dx)."""
     from dmpvalve.lmp import deck_defaults
     from dmpvalve.paths import VALVE_DECK
     d = build.derived(scenes[preset])
     vals = {k: d[k] for k in ("Kb_leaf", "mass_solid", "h", "c0")}
     deck = deck_defaults(VALVE_DECK)
     assert deck["respa"] == "auto"
-    st = rules.steps(vals, respa="auto", cfl=float(deck["cfl"]))
+    cfl = rules.default_step(preset, deck["density"], deck["cfl"])[1]
+    st = rules.steps(vals, respa="auto", cfl=cfl)
     assert st["respa"] == n
     assert (n - 1) * st["dt_sp"] < st["dt_ac"] <= n * st["dt_sp"]
     assert st["dt"] == st["dt_ac"]
-    assert rules.steps(vals, respa=n, cfl=float(deck["cfl"])) == st
+    assert rules.steps(vals, respa=n, cfl=cfl) == st

@@ -13,6 +13,7 @@ from analysis.valve_plots import read_series
 from conftest import run_lmp, summary
 from dmpvalve.paths import VALIDATION_DECKS as DECKS
 from dmpvalve.paths import VALVE_DECK as DECK
+from geometry import rules
 from analysis.dumps import read_frames
 from analysis.validate import last_frame_by_site
 
@@ -78,7 +79,8 @@ def test_respa_valve_follows_verlet(half_cycles, tiny_scene, scheme):
     rec = [dict(ln.split() for ln in open(os.path.join(d, "valve_run.txt"))) for d in (d1, d4)]
     # each takes the deck's rule for its respa (at tiny both are the fluid's acoustic step:
     # the scaled springs are softer than that, doc/scaling.md)
-    cfl = float(lmp.deck_defaults(DECK)["cfl"])
+    deck = lmp.deck_defaults(DECK)
+    cfl = rules.default_step("tiny", deck["density"], deck["cfl"])[1]
     for r, respa in zip(rec, (1, 4)):
         assert r["respa"] == str(respa)
         assert float(r["dt"]) == pytest.approx(tiny_scene.step(respa=respa, cfl=cfl)["dt"],

@@ -11,6 +11,7 @@ from conftest import run_lmp
 from dmpvalve.paths import VALVE_DECK as DECK
 from analysis.dumps import read_frames
 from dmpvalve.lmp import deck_defaults
+from geometry import rules
 
 
 def test_one_compressed_cycle(plugin_built, tiny_geometry, tiny_scene, tmp_path):
@@ -67,11 +68,13 @@ def test_one_compressed_cycle(plugin_built, tiny_geometry, tiny_scene, tmp_path)
     # the step the deck took by its rule (its default respa and cfl) is the one Python
     # computes by the same rule, to the last bit
     deck = deck_defaults(DECK)
-    assert dt == tiny_scene.step(respa=deck["respa"], cfl=deck["cfl"])["dt"]
+    cfl = rules.default_step("tiny", deck["density"], deck["cfl"])[1]
+    assert dt == tiny_scene.step(respa=deck["respa"], cfl=cfl)["dt"]
     # and so are its springs' sub-steps: respa auto, no sub-cycling at tiny (dt_sp > dt_ac)
     rec = dict(ln.split() for ln in open(tmp_path / "valve_run.txt"))
     assert deck["respa"] == "auto" and rec["respa_rule"] == "auto"
-    assert int(rec["respa"]) == tiny_scene.step(respa="auto", cfl=deck["cfl"])["respa"] == 1
+    assert int(rec["respa"]) == tiny_scene.step(respa="auto", cfl=cfl)["respa"] == 1
+    assert (rec["density"], float(rec["cfl"])) == rules.default_step("tiny") == ("predict", 0.0625)
     assert agg["time"][-1] == pytest.approx(frames[-1][0] * dt, rel=1e-9)
     summary = dict(ln.strip().split(",") for ln in open(tmp_path / "valve_summary.csv"))
     assert float(summary["net_flow_per_cycle"]) == pytest.approx(figs["net_flow_per_cycle"])
@@ -98,7 +101,8 @@ def test_dumps_end_at_the_last_step(plugin_built, tiny_geometry, tiny_scene, tmp
     the end."""
     run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.002, out=tmp_path, nframes=3,
                        respa=1))
-    dt = tiny_scene.step(respa=1, cfl=float(deck_defaults(DECK)["cfl"]))["dt"]
+    deck = deck_defaults(DECK)
+    dt = tiny_scene.step(respa=1, cfl=rules.default_step("tiny", deck["density"], deck["cfl"])[1])["dt"]
     nsteps = math.ceil(0.002 / dt)
     every = math.ceil(nsteps / 3)
     assert nsteps % every != 0                   # the case this test is about
@@ -180,3 +184,20 @@ def test_the_force_follows_the_leaflets_reading(plugin_built, tiny_geometry, tin
     assert (rec["damping_leaf"], rec["damping_flex"]) == (leaf, flex)
     assert rec["F_calib"] == pytest.approx(F_calib, rel=1e-9)
     assert rec["F"] == pytest.approx(F_calib * tiny_scene.F_table1, rel=1e-12)
+
+
+@pytest.mark.parametrize("preset, given", [
+    ("tiny", {}), ("small", {}), ("small", {"density": "ab2"}),
+    ("tiny", {"density": "ab2"}), ("small", {"cfl": "0.1"}), ("small", {"density": "halfstep"})])
+def test_the_decks_default_step_is_the_one_python_computes(plugin_built, tmp_path, preset, given):
+    """-var density auto and -var cfl auto (the deck's defaults): predict at 0.0625 h/c0 at
+    every preset, each rule's own step where only the rule is given (ab2: 0.125); the run
+    record says what geometry.rules.default_step says, and the step follows from it."""
+    from geometry import scene as scenes
+    sc = scenes.ensure(preset, 1, png=False)
+    run_lmp(DECK, dict(given, geom=sc.folder, preset=preset, time=1e-6, nframes=1, out=tmp_path))
+    rec = dict(ln.split() for ln in open(tmp_path / "valve_run.txt"))
+    density, cfl = rules.default_step(preset, given.get("density", "auto"), given.get("cfl", "auto"))
+    assert (rec["density"], float(rec["cfl"])) == (density, cfl)
+    assert float(rec["dt"]) == sc.step(respa="auto", cfl=cfl)["dt"]
+    assert int(rec["respa"]) == sc.step(respa="auto", cfl=cfl)["respa"]
