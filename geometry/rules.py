@@ -123,18 +123,17 @@ STEP_RULES = (SPRING_STEP, ACOUSTIC_STEP, RESPA_AUTO, DECK_STEP)
 
 
 # the fluid's step inputs/valve.in takes by default (-var density auto, -var cfl auto;
-# doc/fix_dmp_sph.md, "The sweep at ab2's step"): the density rule by preset (predict at
-# every preset: ab2 at twice the step was judged on the sweep and not adopted) and each
-# rule's step in h/c0
-DEFAULT_DENSITY = {}
-DEFAULT_DENSITY_OTHER = "predict"
+# doc/fix_dmp_sph.md, "The sweep at ab2's step"): predict at every preset (ab2 at twice the
+# step was judged on the sweep and not adopted), and each rule's own step in h/c0
+DEFAULT_DENSITY = "predict"
 DEFAULT_CFL = {"ab2": 0.125, "predict": 0.0625, "halfstep": 0.0625}
 
 
 def default_step(preset, density="auto", cfl="auto"):
     """(density rule, cfl) the deck runs `preset` with, for its -var density and -var cfl
-    (auto, or a value given)."""
-    rule = DEFAULT_DENSITY.get(preset, DEFAULT_DENSITY_OTHER) if density == "auto" else density
+    (auto, or a value given); every preset has the same default today, the argument keeps
+    the callers' question as the deck asks it."""
+    rule = DEFAULT_DENSITY if density == "auto" else density
     if rule not in DEFAULT_CFL:
         raise ValueError(f"density {rule!r}: the deck's rules are {sorted(DEFAULT_CFL)}")
     return rule, DEFAULT_CFL[rule] if str(cfl) == "auto" else float(cfl)
