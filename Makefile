@@ -125,22 +125,19 @@ sweep-ab2: build
 	    --compare predict=$(SWEEP_KEEP)/main
 	$(MAKE) sweep-steps
 
-# every observable of a run, ab2's step against the default's, at the two eps both sweeps
-# drew twice, and at 2e-5 J, where ab2's drew twice: bench/results/sweep/ab2-compare/EPS
+# every observable of a run, ab2's step against the default's, at the three eps both
+# sweeps drew twice: bench/results/sweep/ab2-compare/EPS
 sweep-steps:
-	@for e in 1e-06 1e-09; do \
+	@for e in 1e-06 1e-09 2e-05; do \
 	  $(PY) -m bench.valve_compare --ref predict-0.0625 --times 3 7.5 12.5 \
 	    --run predict-0.0625=$(SWEEP_KEEP)/main/eps_$$e --run predict-0.0625=$(SWEEP_KEEP)/seed2/eps_$$e \
 	    --run ab2-0.125=$(SWEEP_KEEP)/ab2/eps_$$e --run ab2-0.125=$(SWEEP_KEEP)/ab2-seed2/eps_$$e \
 	    --out $(SWEEP_KEEP)/ab2-compare/$$e || exit 1; \
 	done
-	$(PY) -m bench.valve_compare --ref predict-0.0625 --times 3 7.5 12.5 \
-	    --run predict-0.0625=$(SWEEP_KEEP)/main/eps_2e-05 --run ab2-0.125=$(SWEEP_KEEP)/ab2/eps_2e-05 \
-	    --run ab2-0.125=$(SWEEP_KEEP)/ab2-seed2/eps_2e-05 --out $(SWEEP_KEEP)/ab2-compare/2e-05
 
 sweep-draws: build
 	$(PY) -m analysis.sweep --out $(RESULTS)/sweep-seed2 --keep $(SWEEP_KEEP)/seed2 \
-	    $(SWEEP_RUN) $(SWEEP_PREDICT) --seed 2 --eps $(SWEEP_NOISE_EPS) --no-report $(SWEEP_ARGS)
+	    $(SWEEP_RUN) $(SWEEP_PREDICT) --seed 2 --eps $(SWEEP_NOISE_EPS) 2e-5 --no-report $(SWEEP_ARGS)
 
 sweep-contrast: build
 	$(PY) -m bench.eps_wall_contrast --preset small --time 15 --nframes 150 --jobs $(NPROC) \
@@ -173,12 +170,12 @@ validation: build
 
 bench: build peer
 	$(PY) -m bench.sph_throughput --out $(RESULTS)/bench
-	$(PY) -m bench.valve_speed_error --out $(RESULTS)/bench-valve
+	$(PY) -m bench.valve_speed_error --out $(RESULTS)/bench-valve --repeats 2
 	$(PY) -m bench.valve_scaling --out $(RESULTS)/bench-scaling
 
 # speed against error and scaling of the valve only (~25 min on 2 cores)
 bench-valve: build
-	$(PY) -m bench.valve_speed_error --out $(RESULTS)/bench-valve
+	$(PY) -m bench.valve_speed_error --out $(RESULTS)/bench-valve --repeats 2
 	$(PY) -m bench.valve_scaling --out $(RESULTS)/bench-scaling
 
 # the valve's convergence with dx (doc/scaling.md): tiny, small, medium over the first

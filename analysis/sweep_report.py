@@ -23,9 +23,11 @@ OUT, each figure as PNG plus the CSV of what it shows:
 at an eps is the difference between the two draws' values there (mean size at t_report,
 near/elsewhere ratio, mean backflow per cycle). A run agglomerates only where its mean size
 exceeds the reference's by more than twice the spread of the draw nearest in log10 eps (the
-mean size's noise grows with its size); the rise of Fig. 5, larger agglomerates near the
-leaflets and a backflow above the reference's count only beyond twice the largest spread of
-their quantity. Without draws, the verdicts say that the noise is unmeasured.
+mean size's noise grows with its size), and a backflow above the reference's, or another
+sweep's, beyond twice the backflow's spread there (it grows with eps: 0.9 points at 1e-9 J,
+12 at 2e-5 J at `small`); the rise of Fig. 5 and larger agglomerates near the leaflets count
+only beyond twice the largest spread of their quantity. Without draws, the verdicts say that
+the noise is unmeasured.
 ``--compare LABEL=DIR`` (repeatable) sets another sweep beside this one at the eps both hold
 (the eps_wall contrast, the other damping reading), each difference against twice the spread.
 
@@ -470,11 +472,10 @@ def noise_section(noise, runs):
         return ["No second draw given (`--draws`): the claims' differences are not measured "
                 "against the noise of the random start."]
     lines = [f"Two draws (seed 1 here, seed {noise['seed']} in `--draws`) at each eps both "
-             f"hold. A difference in mean size at an eps counts where it exceeds twice the "
-             f"spread of the draw nearest in log10 eps; the rise of Fig. 5, near/elsewhere "
-             f"and backflow take twice the largest spread: mean size {2 * noise['mean']:.3f}, "
-             f"near/elsewhere {2 * noise['near_far']:.3f}, mean backflow "
-             f"{2 * noise['backflow']:.1%} (points).", "",
+             f"hold. A difference in mean size or in mean backflow at an eps counts where it "
+             f"exceeds twice the spread of the draw nearest in log10 eps; the rise of Fig. 5 "
+             f"and near/elsewhere take twice the largest spread: mean size "
+             f"{2 * noise['mean']:.3f}, near/elsewhere {2 * noise['near_far']:.3f}.", "",
              "| eps [J] | mean size, draw 1 / 2 | spread | near/elsewhere, draw 1 / 2 | spread "
              "| mean backflow, draw 1 / 2 | spread |",
              "|---|---|---|---|---|---|---|"]
@@ -488,31 +489,31 @@ def noise_section(noise, runs):
     ref = mean_backflow(runs[0])
     if np.isfinite(ref):
         drawn = {r["eps"]: r["backflow"] for r in noise["rows"]}
-        margin = 2 * noise["backflow"]
         lines += ["", f"Agglomerates holding the valves open (not in the paper): mean backflow "
                       f"above the {runs[0]['eps']:.0e} J reference ({pct(ref)}), both draws "
-                      f"where there are two, against twice the largest spread "
-                      f"({margin:.1%}):", ""]
+                      f"where there are two, against twice the backflow's spread of the draw "
+                      f"nearest in log10 eps:", ""]
         for r in runs[1:]:
             both = drawn.get(r["eps"], (mean_backflow(r),))
             rise = [100 * (b - ref) for b in both]
+            margin = 2 * spread_at(noise, r["eps"], "backflow")
             lines.append(f"* {r['eps']:.0e} J: " + " / ".join(f"{x:+.1f}" for x in rise) +
-                         f" points{' (one draw)' if len(both) == 1 else ''}: "
+                         f" points{' (one draw)' if len(both) == 1 else ''}, twice the spread "
+                         f"{100 * margin:.1f}: "
                          f"{yes(min(rise) > 100 * margin)}")
     return lines
 
 
 def compare_section(label, runs, other, t_report, res):
     """This sweep beside another at the eps both hold: mean size, near/elsewhere and mean
-    backflow, each difference against twice the draws' spread (the mean size's near that
-    eps)."""
+    backflow, each difference against twice the draws' spread (the mean size's and the
+    backflow's near that eps)."""
     lines = [f"### {label}", "",
              f"| eps [J] | mean size here / {label} | difference | beyond 2 x spread | "
              f"near/elsewhere here / {label} | difference | beyond 2 x spread | "
              f"mean backflow here / {label} | difference | beyond 2 x spread |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     noise = res["noise"]
-    b_margin = 2 * noise["backflow"] if noise else 0.0
 
     def beyond(d, margin):
         return "unmeasured" if noise is None else ("**yes**" if abs(d) > margin else "no")
@@ -520,6 +521,7 @@ def compare_section(label, runs, other, t_report, res):
     for e, v in paired(runs, other, t_report):
         (m1, m2), (n1, n2), (b1, b2) = v["mean"], v["near_far"], v["backflow"]
         m_margin = 2 * spread_at(noise, e) if noise else 0.0
+        b_margin = 2 * spread_at(noise, e, "backflow") if noise else 0.0
         lines.append(f"| {e:.0e} | {m1:.3f} / {m2:.3f} | {m2 - m1:+.3f} | "
                      f"{beyond(m2 - m1, m_margin)} | {n1:.2f} / {n2:.2f} | {n2 - n1:+.2f} | "
                      f"{beyond(n2 - n1, res['margin_near_far'])} | {pct(b1)} / {pct(b2)} | "

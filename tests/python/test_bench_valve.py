@@ -13,18 +13,53 @@ from bench import valve_speed_error as vse
 
 def test_defaults_marked_on_the_plot_are_the_decks(tiny_scene):
     """The 'default' points of the speed-error plot run what inputs/valve.in runs unasked:
-    its respa rule (auto: Verlet at tiny and small), cfl and skin (read from the deck), and so
-    the step the deck takes itself; exactly one setting per preset is it."""
+    its density rule and cfl (read from the deck), its skin, and so the step and the springs'
+    sub-steps the deck takes itself; exactly one setting per preset is it, and the reference
+    is the default at half its step."""
     from geometry import scene as scenes
     for preset in ("tiny", "small"):
         sc = tiny_scene if preset == "tiny" else scenes.ensure("small", 1, png=False)
         dflt = [s for s in vse.SETTINGS if s["preset"] == preset and vse.is_default(s, sc)]
         assert len(dflt) == 1, (preset, dflt)
-        n = sc.step(respa=vse.DEFAULTS["respa"], cfl=vse.default_cfl(sc))["respa"]
         s = dflt[0]
-        assert s["respa"] == s["dt_sp"] == n and s["c0"] is None and s["skin"] is None
+        assert s["c0"] is None and s["skin"] is None and s["seed"] == 1
         k = vse.knobs(s, sc)
-        assert k["dt"] == sc.step(respa=vse.DEFAULTS["respa"], cfl=vse.default_cfl(sc))["dt"]
+        want = sc.step(respa=vse.DEFAULTS["respa"], cfl=vse.default_cfl(sc))
+        assert (k["dt"], k["respa"]) == (want["dt"], want["respa"])
+        assert k["density"] == vse.DEFAULT_DENSITY
+    small = scenes.ensure("small", 1, png=False)
+    ref = [s for s in vse.SETTINGS if s["role"] == "reference"]
+    assert len(ref) == 1 and ref[0]["preset"] == "small"
+    kr = vse.knobs(ref[0], small)
+    kd = vse.knobs(next(s for s in vse.SETTINGS if s["name"] == "s-predict"), small)
+    assert kr["density"] == kd["density"] and kr["dt"] == pytest.approx(kd["dt"] / 2, rel=1e-12)
+    # a step beyond the springs' own takes sub-steps by the deck's rule (ab2 at 0.125 h/c0)
+    k2 = vse.knobs(next(s for s in vse.SETTINGS if s["name"] == "s-ab2-0.125"), small)
+    assert k2["dt"] == pytest.approx(2 * kd["dt"], rel=1e-12) and k2["respa"] == 2
+
+
+def test_errors_in_units_of_the_noise_rank_the_quiet_observables():
+    """A 20% flow error where two draws differ by 40% is half a noise unit; a 3% speed error
+    where they differ by 1.5% is two: the setting's x_noise is 2, and the front ranks it so."""
+    noise = dict(e_flow=0.4, e_vmax=0.015, e_gap=0.1, e_agg=0.05)
+    e = dict(e_flow=0.2, e_vmax=0.03, e_gap=0.05, e_agg=0.0)
+    assert vse.in_noise_units(e, noise) == pytest.approx(2.0)
+    # an observable the draws did not move counts any difference as infinitely far
+    assert vse.in_noise_units(dict(e, e_agg=0.01), dict(noise, e_agg=0.0)) == np.inf
+    rows = [dict(name="loud", cost=1.0, error=0.1, x_noise=3.0),
+            dict(name="quiet", cost=2.0, error=0.3, x_noise=1.0)]
+    assert vse.pareto(rows) == ["loud"]
+    assert vse.pareto(rows, "x_noise") == ["loud", "quiet"]
+
+
+def test_a_stopped_run_is_listed_by_its_error_without_the_build_folder():
+    where = os.path.abspath(os.path.join("src-plugin", "pair_dmp_sph_checks.cpp"))
+    tail = ("   6720  0.042 3.3e-07\nERROR on proc 0: pair_style dmp/sph: atom 2640 (type 1) has "
+            f"density -1562.5; reduce the time step ({where}:165)\n"
+            "Last command: run ${nsteps} upto\n")
+    assert vse.stop_reason(tail) == ("ERROR on proc 0: pair_style dmp/sph: atom 2640 (type 1) "
+                                     "has density -1562.5; reduce the time step")
+    assert vse.stop_reason("quit 1\n") == "quit 1"
 
 
 def test_pareto_front_keeps_only_the_unbeaten():
@@ -58,7 +93,7 @@ def test_styles_of_a_perf_profile():
 
 
 def test_speed_error_smoke_run(plugin_built, tmp_path):
-    vse.main(["--out", str(tmp_path), "--quick", "--jobs", "2"])
+    vse.main(["--out", str(tmp_path), "--quick", "--jobs", "2", "--repeats", "2"])
     rows = list(np.genfromtxt(tmp_path / "speed_error.csv", delimiter=",", names=True,
                               dtype=None, encoding=None))
     assert {r["name"] for r in rows} == set(vse.QUICK)
@@ -66,16 +101,21 @@ def test_speed_error_smoke_run(plugin_built, tmp_path):
     assert ref["error"] == 0.0
     for r in rows:
         assert r["cost"] > 0 and np.isfinite(r["error"]) and r["n_outside"] == 0
+        # the cost is the faster of the two repeats, each a run of its own
+        assert r["repeats"] == 2 and r["cost"] <= r["cost_slowest"]
+        assert (tmp_path / "runs" / f"{r['name']}-r2" / "log.lammps").is_file()
     # each run takes the steps its dt (the deck's rule for its setting) gives for the same
-    # simulated time: sub-cycled runs no more than Verlet
+    # simulated time: ab2 at 0.125 h/c0 half the steps of predict at 0.0625
     steps = {r["name"]: r["steps"] for r in rows}
     from geometry import scene as scenes
     sc = scenes.load(scenes.scene_folder("tiny", 1))
     dt = {s["name"]: vse.knobs(s, sc)["dt"] for s in vse.SETTINGS if s["name"] in steps}
     for name in steps:
-        assert steps[name] * dt[name] == pytest.approx(steps["t-verlet"] * dt["t-verlet"],
+        assert steps[name] * dt[name] == pytest.approx(steps["t-predict"] * dt["t-predict"],
                                                        rel=0.01), name
-    assert steps["t-respa4"] <= steps["t-verlet"]
+    assert steps["t-ab2-0.125"] * 2 == pytest.approx(steps["t-predict"], abs=2)
+    assert {r["name"]: r["density"] for r in rows} == {
+        "t-predict": "predict", "t-halfstep": "halfstep", "t-ab2-0.125": "ab2"}
     assert os.path.getsize(tmp_path / "speed_error.png") > 1000
 
 

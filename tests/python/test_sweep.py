@@ -330,13 +330,35 @@ def test_backflow_against_the_draws_spread_in_noise_and_compare():
     noise = sweep_report.draw_spread(runs, draws, t_report)
     assert noise["backflow"] == pytest.approx(0.02)
     lines = sweep_report.noise_section(noise, runs)
-    assert "* 1e-06 J: +9.0 / +11.0 points: **yes**" in lines, lines
+    assert "* 1e-06 J: +9.0 / +11.0 points, twice the spread 4.0: **yes**" in lines, lines
     res = sweep_report.analyse_sweep(runs, t_report, 0.05, noise)
     for other, verdict in ((0.16, "no"), (0.25, "**yes**")):
         rows = [ln for ln in sweep_report.compare_section(
             "viscous", runs, [_with_backflow(_run(1e-6, 2.0), other)], t_report, res)
             if ln.startswith("| 1e")]
         assert rows[0].split("|")[10].strip() == verdict, rows
+
+
+def test_backflow_is_judged_against_the_spread_of_its_own_eps():
+    """The backflow's noise grows with eps (at `small` 0.9 points between the draws at 1e-9 J,
+    12 at 2e-5 J): a 5-point rise at 1e-9 J is beyond its own draws' spread (1 point), though
+    within the 2e-5 J draws' (12 points); the same 5 points at 2e-5 J are within."""
+    t_report = 5.0 * 12.5 / 15
+    runs = [_with_backflow(_run(1e-16, 1.0), 0.06), _with_backflow(_run(1e-9, 1.1), 0.11),
+            _with_backflow(_run(2e-5, 9.0), 0.30)]
+    draws = [dict(_with_backflow(_run(1e-9, 1.1), 0.12), seed=2),
+             dict(_with_backflow(_run(2e-5, 9.5), 0.18), seed=2)]
+    noise = sweep_report.draw_spread(runs, draws, t_report)
+    assert noise["backflow"] == pytest.approx(0.12)
+    lines = sweep_report.noise_section(noise, runs)
+    assert "* 1e-09 J: +5.0 / +6.0 points, twice the spread 2.0: **yes**" in lines, lines
+    assert "* 2e-05 J: +24.0 / +12.0 points, twice the spread 24.0: **no**" in lines, lines
+    res = sweep_report.analyse_sweep(runs, t_report, 0.05, noise)
+    rows = [ln for ln in sweep_report.compare_section(
+        "ab2", runs, [_with_backflow(_run(1e-9, 1.1), 0.16), _with_backflow(_run(2e-5, 9.0), 0.35)],
+        t_report, res) if ln.startswith("| ")][1:]
+    verdict = {r.split("|")[1].strip(): r.split("|")[10].strip() for r in rows}
+    assert verdict == {"1e-09": "**yes**", "2e-05": "no"}, rows
 
 
 def _index(eps, **kw):
