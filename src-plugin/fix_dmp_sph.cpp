@@ -20,6 +20,18 @@
    as in this fix in halfstep mode (inputs/validation/periodic_box.in with
    -var density halfstep); the predicted density removes it. In stationary
    mode only the density is advanced, by the same rule.
+
+   density ab2 (Adams-Bashforth-Moulton of order 2) predicts with the rate of
+   the step before too and corrects from rho(t), not from the prediction:
+
+     initial:  rho += dt (3/2 drho - 1/2 drho_prev)
+               drho_corr = 2 drho - drho_prev
+     final:    rho += dt/2 (drho_new - drho_corr)
+                   (so again rho(t+dt) = rho(t) + dt/2 (drho + drho_new))
+
+   drho_corr undoes the predictor's extra dt/2 (drho - drho_prev); kept in
+   the density instead, it is a first-order error that damps sound waves at
+   a rate proportional to dt (doc/fix_dmp_sph.md, "The corrector, mended").
 ------------------------------------------------------------------------- */
 
 #include "fix_dmp_sph.h"
@@ -54,9 +66,9 @@ using namespace FixConst;
 FixDMPSPH::FixDMPSPH(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), stationary(0), vest_mode(VEST_INIT), vest_ready(0),
     density(DENSITY_PREDICT), check_every(100), maxdev(0.5), dtlimit(DTLIMIT_ERROR),
-    drho_old(nullptr), nmax_old(0), dtv(0.0), dtf(0.0), pair_rho0(nullptr), pair_c0(nullptr),
-    h_crit(0.0), c_crit(0.0), hv_crit(0.0), nu_crit(0.0), nu_ac(0.0), iv_crit(0), jv_crit(0),
-    dt_warned(0), nlevels_respa(0), step_respa(nullptr)
+    drho_old(nullptr), drho_corr(nullptr), nmax_old(0), dtv(0.0), dtf(0.0), pair_rho0(nullptr),
+    pair_c0(nullptr), h_crit(0.0), c_crit(0.0), hv_crit(0.0), nu_crit(0.0), nu_ac(0.0), iv_crit(0),
+    jv_crit(0), dt_warned(0), nlevels_respa(0), step_respa(nullptr)
 {
   body_force = 0;
   fbody[0] = fbody[1] = fbody[2] = 0.0;
@@ -160,6 +172,7 @@ FixDMPSPH::FixDMPSPH(LAMMPS *lmp, int narg, char **arg) :
   // step to step, and in restart files)
   FixDMPSPH::grow_arrays(atom->nmax);
   atom->add_callback(Atom::GROW);
+  maxexchange = 2;    // drho_old and drho_corr travel with a migrating atom
   if (density == DENSITY_AB2) {
     restart_peratom = 1;
     atom->add_callback(Atom::RESTART);
@@ -171,6 +184,7 @@ FixDMPSPH::~FixDMPSPH()
   atom->delete_callback(id, Atom::GROW);
   if (restart_peratom) atom->delete_callback(id, Atom::RESTART);
   memory->destroy(drho_old);
+  memory->destroy(drho_corr);
 }
 
 /* ----------------------------------------------------------------------
@@ -434,15 +448,22 @@ double FixDMPSPH::density_begin_step(double dt) const
 
 inline void FixDMPSPH::density_begin_atom(int i, double *rho, const double *drho, double dtrho)
 {
-  // ab2: drho_old still holds the rate of the step before (Adams-Bashforth's predictor)
-  const double rate = (density == DENSITY_AB2) ? 1.5 * drho[i] - 0.5 * drho_old[i] : drho[i];
+  if (density == DENSITY_AB2) {
+    // drho_old still holds the rate of the step before (Adams-Bashforth's predictor); the
+    // corrector must take the prediction's lead back out: drho_corr = 2 drho - drho_prev
+    rho[i] += dtrho * (1.5 * drho[i] - 0.5 * drho_old[i]);
+    drho_corr[i] = 2.0 * drho[i] - drho_old[i];
+  } else
+    rho[i] += dtrho * drho[i];
   drho_old[i] = drho[i];
-  rho[i] += dtrho * rate;
 }
 
 inline void FixDMPSPH::density_end_atom(int i, double *rho, const double *drho, double half) const
 {
-  rho[i] += (density == DENSITY_HALFSTEP) ? half * drho[i] : half * (drho[i] - drho_old[i]);
+  if (density == DENSITY_HALFSTEP)
+    rho[i] += half * drho[i];
+  else
+    rho[i] += half * (drho[i] - (density == DENSITY_AB2 ? drho_corr[i] : drho_old[i]));
 }
 
 void FixDMPSPH::density_begin(double dt)
@@ -569,14 +590,17 @@ void FixDMPSPH::restart(char *buf)
 /* ----------------------------------------------------------------------
    per-atom drho_old: the rate at the start of the step, for the corrector
    (from initial to final integrate) and, with ab2, for the next step's
-   predictor; it migrates with its atom. New slots hold NaN, "no history",
-   which start_ab2_history fills at the next run start
+   predictor; drho_corr: ab2's corrector rate, from initial to final
+   integrate. Both migrate with their atom. New slots hold NaN, "no
+   history", which start_ab2_history fills at the next run start
 ------------------------------------------------------------------------- */
 
 void FixDMPSPH::grow_arrays(int nmax)
 {
   memory->grow(drho_old, nmax, "fix_dmp_sph:drho_old");
-  for (int i = nmax_old; i < nmax; i++) drho_old[i] = std::numeric_limits<double>::quiet_NaN();
+  memory->grow(drho_corr, nmax, "fix_dmp_sph:drho_corr");
+  for (int i = nmax_old; i < nmax; i++)
+    drho_old[i] = drho_corr[i] = std::numeric_limits<double>::quiet_NaN();
   nmax_old = nmax;
 }
 
@@ -613,21 +637,24 @@ int FixDMPSPH::size_restart(int /*nlocal*/)
 void FixDMPSPH::copy_arrays(int i, int j, int /*delflag*/)
 {
   drho_old[j] = drho_old[i];
+  drho_corr[j] = drho_corr[i];
 }
 
 int FixDMPSPH::pack_exchange(int i, double *buf)
 {
   buf[0] = drho_old[i];
-  return 1;
+  buf[1] = drho_corr[i];
+  return 2;
 }
 
 int FixDMPSPH::unpack_exchange(int nlocal, double *buf)
 {
   drho_old[nlocal] = buf[0];
-  return 1;
+  drho_corr[nlocal] = buf[1];
+  return 2;
 }
 
 double FixDMPSPH::memory_usage()
 {
-  return (double) atom->nmax * sizeof(double);
+  return 2.0 * atom->nmax * sizeof(double);
 }

@@ -67,8 +67,9 @@ class FixDMPSPH : public Fix {
   int dtlimit;        // DTLIMIT_ERROR, _WARN or _NONE: what a dt above the acoustic limit gets
   int body_force;     // 'force FX FY FZ': a constant force on every atom of the group
   double fbody[3];
-  double *drho_old;    // drho at the start of the step (ab2: also the next step's prev)
-  int nmax_old;        // drho_old's allocated length (new slots hold NaN: no history)
+  double *drho_old;     // drho at the start of the step (ab2: also the next step's prev)
+  double *drho_corr;    // ab2: the corrector's rate, 2 drho - drho_prev (initial to final)
+  int nmax_old;         // drho_old's allocated length (new slots hold NaN: no history)
   double dtv, dtf;
   DMP::SPHStateIndex state;
   double *pair_rho0;          // rest density per type of pair dmp/sph (nullptr: none)

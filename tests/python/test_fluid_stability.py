@@ -85,6 +85,36 @@ def test_ab2_runs_where_predict_grows(plugin_built, tmp_path):
     assert ab2["sigma"] < 0 and ab2["amp_ratio"] < 1 and not ab2["stopped"], ab2
 
 
+def test_ab2_converges_to_predict_as_the_step_shrinks(plugin_built, tmp_path):
+    """Both rules integrate the same equations, so at a small step the box decays alike.
+    Until 24 Dec 2026 ab2's corrector started from its own prediction, keeping dt/2 (drho -
+    drho_prev) in every step's density: an artificial damping of sound that does not vanish
+    with the step fast enough (at 1/64 h/c0 the box kept 0.098 of its initial sqrt(KE)
+    against predict's 0.121 at the small preset's dx)."""
+    kw = dict(n=12)
+    p = fs.run_variant("box", 8e-4, 0.015625, 0.03, str(tmp_path), **kw)
+    a = fs.run_variant("box-ab2", 8e-4, 0.015625, 0.03, str(tmp_path), **kw)
+    assert abs(a["amp_ratio"] / p["amp_ratio"] - 1) < 0.01, (p, a)
+    # and at its own step it stays nearer predict at a small one than the old corrector did
+    a8 = fs.run_variant("box-ab2", 8e-4, 0.125, 0.03, str(tmp_path), **kw)
+    assert abs(a8["amp_ratio"] / p["amp_ratio"] - 1) < 0.1, (p, a8)
+
+
+def test_the_analysis_of_ab2_is_the_fixs_corrector():
+    """The analysed pair (step_matrices) corrects from rho(t): its sound waves decay at the
+    physical rate as the step shrinks, within 5% at 1/128 h/c0, as predict's do."""
+    k, keff, lam = fs.lattice_modes(2.5)
+    dx, c0, nu = 4e-4, fs.FLUID["c0"], fs.FLUID["mu"] / fs.FLUID["rho0"]
+    dt = 0.0078125 * 2.5 * dx / c0
+    i = int(np.argmin(np.abs(np.hypot(*k.T) - 0.5)))
+    rates = {}
+    for rule in ("predict", "ab2"):
+        g = np.linalg.eigvals(fs.step_matrices(c0 * keff[i:i + 1] / dx * dt,
+                                               nu * lam[i:i + 1] / dx ** 2 * dt, rule))[0]
+        rates[rule] = math.log(np.abs(g).max()) / dt
+    assert rates["ab2"] < 0 and abs(rates["ab2"] / rates["predict"] - 1) < 0.05, rates
+
+
 @pytest.mark.parametrize("density, cfl, warns", [
     ("predict", 0.1, True),      # above 0.95 (nu/(c0 h))^(1/3) = 0.052 at dx = 8e-4 m
     ("predict", 0.04, False),
