@@ -116,23 +116,30 @@ sweep: build
 	$(PY) -m analysis.sweep --out $(RESULTS)/sweep --keep $(SWEEP_KEEP)/main $(SWEEP_RUN) \
 	    $(SWEEP_PREDICT) $(SWEEP_ARGS)
 
+# ab2's kept sweep: ab2-corrected since its corrector was mended (24 Dec 2026); ab2 and
+# ab2-seed2 hold the first corrector's (SWEEP_AB2_KEEP=ab2 redoes their tables)
+SWEEP_AB2_KEEP ?= ab2-corrected
 sweep-ab2: build
-	$(PY) -m analysis.sweep --out $(RESULTS)/sweep-ab2 --keep $(SWEEP_KEEP)/ab2 $(SWEEP_RUN) \
-	    $(SWEEP_AB2) --no-report $(SWEEP_ARGS)
-	$(PY) -m analysis.sweep --out $(RESULTS)/sweep-ab2-seed2 --keep $(SWEEP_KEEP)/ab2-seed2 \
-	    $(SWEEP_RUN) $(SWEEP_AB2) --seed 2 --eps $(SWEEP_NOISE_EPS) 2e-5 --no-report $(SWEEP_ARGS)
-	$(PY) -m analysis.sweep_report $(SWEEP_KEEP)/ab2 --draws $(SWEEP_KEEP)/ab2-seed2 \
-	    --compare predict=$(SWEEP_KEEP)/main
+	$(PY) -m analysis.sweep --out $(RESULTS)/sweep-ab2 --keep $(SWEEP_KEEP)/$(SWEEP_AB2_KEEP) \
+	    $(SWEEP_RUN) $(SWEEP_AB2) --no-report $(SWEEP_ARGS)
+	$(PY) -m analysis.sweep --out $(RESULTS)/sweep-ab2-seed2 \
+	    --keep $(SWEEP_KEEP)/$(SWEEP_AB2_KEEP)-seed2 $(SWEEP_RUN) $(SWEEP_AB2) --seed 2 \
+	    --eps $(SWEEP_NOISE_EPS) 2e-5 --no-report $(SWEEP_ARGS)
+	$(PY) -m analysis.sweep_report $(SWEEP_KEEP)/$(SWEEP_AB2_KEEP) \
+	    --draws $(SWEEP_KEEP)/$(SWEEP_AB2_KEEP)-seed2 --compare predict=$(SWEEP_KEEP)/main
 	$(MAKE) sweep-steps
 
 # every observable of a run, ab2's step against the default's, at the three eps both
-# sweeps drew twice: bench/results/sweep/ab2-compare/EPS
+# sweeps drew twice: bench/results/sweep/ab2-compare-corrected/EPS (ab2-compare: the
+# first corrector's, SWEEP_AB2_KEEP=ab2)
 sweep-steps:
 	@for e in 1e-06 1e-09 2e-05; do \
 	  $(PY) -m bench.valve_compare --ref predict-0.0625 --times 3 7.5 12.5 \
 	    --run predict-0.0625=$(SWEEP_KEEP)/main/eps_$$e --run predict-0.0625=$(SWEEP_KEEP)/seed2/eps_$$e \
-	    --run ab2-0.125=$(SWEEP_KEEP)/ab2/eps_$$e --run ab2-0.125=$(SWEEP_KEEP)/ab2-seed2/eps_$$e \
-	    --out $(SWEEP_KEEP)/ab2-compare/$$e || exit 1; \
+	    --run ab2-0.125=$(SWEEP_KEEP)/$(SWEEP_AB2_KEEP)/eps_$$e \
+	    --run ab2-0.125=$(SWEEP_KEEP)/$(SWEEP_AB2_KEEP)-seed2/eps_$$e \
+	    --out $(SWEEP_KEEP)/$(SWEEP_AB2_KEEP:ab2%=ab2-compare%)/$$e \
+	    || exit 1; \
 	done
 
 sweep-draws: build
@@ -154,7 +161,8 @@ sweep-report:
 	    $(if $(wildcard $(SWEEP_KEEP)/seed2/sweep.json),--draws $(SWEEP_KEEP)/seed2) \
 	    $(if $(wildcard $(SWEEP_KEEP)/eps-wall-s1/sweep.json),--compare eps_wall=$(SWEEP_KEEP)/eps-wall-s1) \
 	    $(if $(wildcard $(SWEEP_KEEP)/viscous/sweep.json),--compare viscous=$(SWEEP_KEEP)/viscous) \
-	    $(if $(wildcard $(SWEEP_KEEP)/ab2/sweep.json),--compare ab2=$(SWEEP_KEEP)/ab2)
+	    $(if $(wildcard $(SWEEP_KEEP)/ab2/sweep.json),--compare ab2-first=$(SWEEP_KEEP)/ab2) \
+	    $(if $(wildcard $(SWEEP_KEEP)/ab2-corrected/sweep.json),--compare ab2=$(SWEEP_KEEP)/ab2-corrected)
 
 # The validation profile plot (the first main job): Poiseuille start-up at
 # three resolutions against the series solution.
