@@ -76,8 +76,7 @@ def setting(name, preset, density=None, cfl=None, c0=None, skin=None, seed=1, ro
 # the shipped defaults, as inputs/valve.in declares them
 _DECK = lmp.deck_defaults(VALVE_DECK)
 DEFAULTS = dict(respa=_DECK["respa"], skin=float(_DECK["skin"]))
-DEFAULT_DENSITY = rules.default_step("small", _DECK["density"], _DECK["cfl"])[0]
-DEFAULT_CFL = rules.default_step("small", _DECK["density"], _DECK["cfl"])[1]
+DEFAULT_DENSITY, DEFAULT_CFL = rules.default_step("small", _DECK["density"], _DECK["cfl"])
 
 
 def default_cfl(scene):
@@ -117,8 +116,7 @@ def log(msg=""):
 def is_default(s, scene):
     """Whether a setting is what inputs/valve.in runs when told nothing: the deck's density
     rule at its default step, c0 and skin, seed 1."""
-    del scene    # every preset has the same default step today (geometry.rules.default_step)
-    return (s["density"] in (None, DEFAULT_DENSITY) and s["cfl"] in (None, DEFAULT_CFL)
+    return (s["density"] in (None, DEFAULT_DENSITY) and s["cfl"] in (None, default_cfl(scene))
             and not (s["c0"] or s["skin"]) and s["seed"] == 1 and s["role"] != "reference")
 
 
@@ -139,7 +137,8 @@ class Job:
     def __init__(self, s, args, repeat=1):
         self.s = s
         self.geom = scenes.scene_folder(s["preset"], s["seed"])
-        self.k = knobs(s, scenes.load(self.geom))
+        self.scene = scenes.load(self.geom)
+        self.k = knobs(s, self.scene)
         name = s["name"] + (f"-r{repeat}" if repeat > 1 else "")
         self.folder = os.path.join(args.out, "runs", name)
         self.proc = None
@@ -148,7 +147,7 @@ class Job:
 
     def start(self):
         os.makedirs(self.folder, exist_ok=True)
-        scene = scenes.load(self.geom)
+        scene = self.scene
         s, k = self.s, self.k
         deck = os.path.join(self.folder, "valve.in")
         shutil.copyfile(VALVE_DECK, deck)
@@ -166,7 +165,7 @@ class Job:
         runs = lmp.read_log(os.path.join(self.folder, "log.lammps"))
         loop = runs[-1]
         series = read_series(self.folder)
-        scene = scenes.load(self.geom)
+        scene = self.scene
         rec = read_run_record(self.folder)
         dt = rec["dt"]
         if abs(dt - self.k["dt"]) > 1e-9 * self.k["dt"] or int(rec["respa"]) != self.k["respa"]:
@@ -455,10 +454,9 @@ def main(argv=None):
             if twin:
                 noise[r["preset"]] = dict(errors_against(r, ref, twin), twin=twin["name"])
     rows = []
-    for r in results:
-        scene = scenes.load(scenes.scene_folder(r["preset"], r["seed"]))
+    for j, r in zip(jobs, results):
         row = dict(r, **errors_against(r, ref))
-        row["default"] = is_default(next(s for s in settings if s["name"] == r["name"]), scene)
+        row["default"] = is_default(j.s, j.scene)
         row["x_noise"] = in_noise_units(row, noise[r["preset"]]) if r["preset"] in noise else None
         rows.append(row)
     # the second draws measure noise; they are not settings of their own. The front ranks

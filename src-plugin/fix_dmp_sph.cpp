@@ -172,7 +172,8 @@ FixDMPSPH::FixDMPSPH(LAMMPS *lmp, int narg, char **arg) :
   // step to step, and in restart files)
   FixDMPSPH::grow_arrays(atom->nmax);
   atom->add_callback(Atom::GROW);
-  maxexchange = 2;    // drho_old and drho_corr travel with a migrating atom
+  // drho_old travels with a migrating atom, and with ab2 drho_corr (read only by ab2)
+  maxexchange = (density == DENSITY_AB2) ? 2 : 1;
   if (density == DENSITY_AB2) {
     restart_peratom = 1;
     atom->add_callback(Atom::RESTART);
@@ -643,6 +644,7 @@ void FixDMPSPH::copy_arrays(int i, int j, int /*delflag*/)
 int FixDMPSPH::pack_exchange(int i, double *buf)
 {
   buf[0] = drho_old[i];
+  if (density != DENSITY_AB2) return 1;
   buf[1] = drho_corr[i];
   return 2;
 }
@@ -650,6 +652,7 @@ int FixDMPSPH::pack_exchange(int i, double *buf)
 int FixDMPSPH::unpack_exchange(int nlocal, double *buf)
 {
   drho_old[nlocal] = buf[0];
+  if (density != DENSITY_AB2) return 1;
   drho_corr[nlocal] = buf[1];
   return 2;
 }
