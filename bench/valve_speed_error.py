@@ -9,16 +9,17 @@ for speed on the scaled scene, whose step the fluid sets (dt = cfl h/c0 is below
 springs' step at tiny and small):
 
   resolution dx    preset tiny (dx = 0.8 mm) or small (0.4 mm)
-  density rule     -var density: fix dmp/sph's predict (the deck's default), halfstep
-                   (LAMMPS's fix sph scheme, the paper's code) or ab2 (Adams-Bashforth,
-                   stable to about 0.25 h/c0: doc/fix_dmp_sph.md)
+  density rule     -var density: fix dmp/sph's predict, halfstep (LAMMPS's fix sph
+                   scheme, the paper's code) or ab2 (Adams-Bashforth-Moulton, stable to
+                   about 0.25 h/c0, the deck's default at 0.125: doc/fix_dmp_sph.md)
   time step        -var cfl: dt = cfl h/c0 (the springs sub-stepped by the deck's respa
                    rule where dt exceeds their own step)
   sound speed c0   -var c0 (10 m/s in the paper; at a fixed cfl, half the c0 is twice dt)
   neighbour skin   -var skin (x h)
 
-and is measured against the reference (small preset, the deck's default density rule at
-half its step: predict, cfl 0.03125):
+and is measured against the reference (small preset, predict at half its own step, cfl
+0.03125: the default until ab2 at 0.125 h/c0 replaced it, and the rule the front was first
+measured against):
 
   e_flow   |mean flow rate - ref| / |ref|, the flow through the section between the valves
   e_vmax   |max fluid speed - ref| / ref
@@ -33,7 +34,7 @@ setting beats in both cost and error, over all settings and per preset (the pres
 the deck's defaults are the other knobs). The setting inputs/valve.in runs unasked (its
 density rule, cfl, c0, skin and respa rule) is marked "default", LAMMPS's own scheme
 (halfstep, the SPH package the paper ran) "paper". A second sticky-particle draw (seed 2) of
-the default per preset shows the realisation noise: errors below it do not rank settings.
+predict at 0.0625 h/c0 per preset shows the realisation noise: errors below it do not rank settings.
 A setting that loses stability is listed as unstable with the error that stopped it.
 
     /usr/bin/python3 -m bench.valve_speed_error --out results/bench-valve --repeats 2  # 7 min
@@ -85,22 +86,26 @@ def default_cfl(scene):
     return rules.default_step(scene.preset, _DECK["density"], _DECK["cfl"])[1]
 
 
+# every setting names its density rule and step, so that a name says what runs whatever the
+# deck's default is; the reference is predict (the paper's rule) at half its step, the
+# noise predict's second draw (the default was predict at 0.0625 h/c0 until ab2 at 0.125)
+PREDICT = dict(density="predict", cfl=0.0625)
 SETTINGS = [
-    setting("ref", "small", cfl=DEFAULT_CFL / 2, role="reference"),
-    setting("s-predict", "small"),
-    setting("s-predict-seed2", "small", seed=2, role="noise"),
-    setting("s-halfstep", "small", density="halfstep", role="paper"),
-    setting("s-predict-0.1", "small", cfl=0.1),
-    setting("s-predict-c0_5", "small", c0=5),
-    setting("s-ab2", "small", density="ab2", cfl=DEFAULT_CFL),
+    setting("ref", "small", density="predict", cfl=0.03125, role="reference"),
+    setting("s-predict", "small", **PREDICT),
+    setting("s-predict-seed2", "small", seed=2, role="noise", **PREDICT),
+    setting("s-halfstep", "small", density="halfstep", cfl=0.0625, role="paper"),
+    setting("s-predict-0.1", "small", density="predict", cfl=0.1),
+    setting("s-predict-c0_5", "small", c0=5, **PREDICT),
+    setting("s-ab2", "small", density="ab2", cfl=0.0625),
     setting("s-ab2-0.125", "small", density="ab2", cfl=0.125),
     setting("s-ab2-0.125-skin0.1", "small", density="ab2", cfl=0.125, skin=0.1),
     setting("s-ab2-0.125-skin0.4", "small", density="ab2", cfl=0.125, skin=0.4),
     setting("s-ab2-0.18", "small", density="ab2", cfl=0.18),
-    setting("t-predict", "tiny"),
-    setting("t-predict-seed2", "tiny", seed=2, role="noise"),
-    setting("t-halfstep", "tiny", density="halfstep", role="paper"),
-    setting("t-predict-0.1", "tiny", cfl=0.1),
+    setting("t-predict", "tiny", **PREDICT),
+    setting("t-predict-seed2", "tiny", seed=2, role="noise", **PREDICT),
+    setting("t-halfstep", "tiny", density="halfstep", cfl=0.0625, role="paper"),
+    setting("t-predict-0.1", "tiny", density="predict", cfl=0.1),
     setting("t-ab2-0.125", "tiny", density="ab2", cfl=0.125),
     setting("t-ab2-0.18", "tiny", density="ab2", cfl=0.18),
     setting("t-ab2-0.25", "tiny", density="ab2", cfl=0.25),

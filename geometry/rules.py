@@ -123,9 +123,10 @@ STEP_RULES = (SPRING_STEP, ACOUSTIC_STEP, RESPA_AUTO, DECK_STEP)
 
 
 # the fluid's step inputs/valve.in takes by default (-var density auto, -var cfl auto;
-# doc/fix_dmp_sph.md, "The sweep at ab2's step"): predict at every preset (ab2 at twice the
-# step was judged on the sweep and not adopted), and each rule's own step in h/c0
-DEFAULT_DENSITY = "predict"
+# doc/fix_dmp_sph.md, "The sweep at ab2's step"): ab2 at every preset since its corrector
+# was mended and the sweep at 0.125 h/c0 judged against predict's at 0.0625 (two draws
+# each), and each rule's own step in h/c0
+DEFAULT_DENSITY = "ab2"
 DEFAULT_CFL = {"ab2": 0.125, "predict": 0.0625, "halfstep": 0.0625}
 
 

@@ -214,7 +214,7 @@ CASES = [
          "(dt = 9.2e-4, respa = 4) is above the stability limit 2/omega",
          valve={"dt": "9.2e-4", "respa": "4"}),
     case("valve-dt-coupling", "valve deck with c0 = 2 m/s: its acoustic dt puts the 12-6 "
-         "coupling at omega x dt = 1.2", "the fluid-solid 12-6 coupling takes omega x dt",
+         "coupling at omega x dt = 2.4", "the fluid-solid 12-6 coupling takes omega x dt",
          valve={"c0": "2"}),
     case("valve-bad-exclude", "valve deck with exclude neither yes nor no",
          "exclude = maybe must be yes or no", valve={"exclude": "maybe"}),

@@ -258,12 +258,12 @@ TOOLS = [
                                             "{GEOM}", "--eps", "3e-7", "--time", "7",
                                             "--keep", "{SWEEP}", "--dry-run"]),
     tool_case("sweep-keep-other-step", "analysis.sweep --keep a kept run of another fluid "
-              "step (density predict, cfl 0.0625: tiny's default) with -var density ab2 "
-              "(cfl auto: 0.125)", "holds a run at density predict, cfl 0.0625; this sweep runs "
-              "density ab2, cfl 0.125", ["analysis.sweep", "--out", "{TMP}/sw", "--geom",
-                                         "{GEOM}", "--preset", "tiny", "--eps", "1e-7", "--time",
-                                         "0.001", "--var", "density=ab2", "--keep", "{SWEEP}",
-                                         "--dry-run"]),
+              "step (density ab2, cfl 0.125: tiny's default) with -var density predict "
+              "(cfl auto: 0.0625)", "holds a run at density ab2, cfl 0.125; this sweep runs "
+              "density predict, cfl 0.0625", ["analysis.sweep", "--out", "{TMP}/sw", "--geom",
+                                              "{GEOM}", "--preset", "tiny", "--eps", "1e-7",
+                                              "--time", "0.001", "--var", "density=predict",
+                                              "--keep", "{SWEEP}", "--dry-run"]),
     tool_case("sweep-foreign-outputs", "analysis.sweep over a run folder whose outputs it did "
               "not write", "holds the outputs of a run this sweep did not start",
               ["analysis.sweep", "--out", "{TMP}/sw", "--eps", "1e-7", "--dry-run"],

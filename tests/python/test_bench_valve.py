@@ -15,7 +15,7 @@ def test_defaults_marked_on_the_plot_are_the_decks(tiny_scene):
     """The 'default' points of the speed-error plot run what inputs/valve.in runs unasked:
     its density rule and cfl (read from the deck), its skin, and so the step and the springs'
     sub-steps the deck takes itself; exactly one setting per preset is it, and the reference
-    is the default at half its step."""
+    is predict (the paper's rule) at half its step."""
     from geometry import scene as scenes
     for preset in ("tiny", "small"):
         sc = tiny_scene if preset == "tiny" else scenes.ensure("small", 1, png=False)

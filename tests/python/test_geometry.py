@@ -453,12 +453,12 @@ def test_data_file_loads_in_lammps(plugin_built, tmp_path, preset):
     assert {int(k[1:]): int(v) for k, v in m.items()} == {int(k): v for k, v in c["per_mol"].items()}
 
 
-@pytest.mark.parametrize("preset, n", [("tiny", 1), ("small", 1), ("medium", 2), ("paper", 3)])
+@pytest.mark.parametrize("preset, n", [("tiny", 1), ("small", 2), ("medium", 3), ("paper", 6)])
 def test_respa_auto_takes_the_fewest_springs_steps(scenes, preset, n):
     """respa auto (the deck's default): the fewest springs' sub-steps N with N dt_sp >= dt_ac,
-    so that dt is the acoustic limit of the preset's default density rule (predict, 0.0625
-    h/c0): none at tiny and small, where the springs' step (~ dx^2) is longer than the
-    fluid's (~ dx)."""
+    so that dt is the acoustic limit of the preset's default density rule (ab2, 0.125
+    h/c0): none at tiny, where the springs' step (~ dx^2) is longer than the fluid's (~ dx),
+    two at small."""
     from dmpvalve.lmp import deck_defaults
     from dmpvalve.paths import VALVE_DECK
     d = build.derived(scenes[preset])

@@ -38,6 +38,10 @@ def test_respa_keeps_the_driven_fluid_out_of_the_body(plugin_built, tmp_path):
     assert s["crossed_max"] == 0, s
 
 
+# the density rule (at its default step) of the half cycles below
+HALF_CYCLE_DENSITY = "predict"
+
+
 @pytest.fixture(scope="module")
 def half_cycles(plugin_built, tiny_geometry, tiny_scene, tmp_path_factory):
     """The first half of a compressed cycle (period 1.2 s: the leaflets keep the paper's
@@ -48,13 +52,17 @@ def half_cycles(plugin_built, tiny_geometry, tiny_scene, tmp_path_factory):
     copy of the pair loop, so that the runs are the same on every x86-64 CPU: at 5 times the
     calibrated force this case is chaotic, and round-off alone (the AVX-512 copy's fused
     multiply-adds against the baseline's) moves respa 4's valve 2 by 13.5% of its opening
-    (RMS) and Verlet's by 3.8% (measured 15 Dec 2026)."""
+    (RMS) and Verlet's by 3.8% (measured 15 Dec 2026). At density predict, 0.0625 h/c0, the
+    step the tolerances below were measured at: Verlet's springs at omega dt 0.33. At the
+    deck's default since (ab2, 0.125: omega dt 0.66, as at small before) the sub-stepped runs
+    part from Verlet by 12% of the opening (valve 2, RMS) and 16% in the median speed (24 Dec
+    2026), Verlet's own spring error at twice the step."""
     out = {}
     for name, respa, subcycle in (("verlet", 1, "lsm"), ("respa", 4, "respa"), ("lsm", 4, "lsm")):
         d = tmp_path_factory.mktemp(name)
         run_lmp(DECK, dict(geom=tiny_geometry, preset="tiny", time=0.45, period=1.2,
                            F=tiny_scene.F_table1, respa=respa, subcycle=subcycle, eps=1e-16,
-                           out=d, nframes=1, simd="baseline"))
+                           out=d, nframes=1, simd="baseline", density=HALF_CYCLE_DENSITY))
         out[name] = (d, read_series(str(d)))
     return out
 
@@ -79,8 +87,7 @@ def test_respa_valve_follows_verlet(half_cycles, tiny_scene, scheme):
     rec = [dict(ln.split() for ln in open(os.path.join(d, "valve_run.txt"))) for d in (d1, d4)]
     # each takes the deck's rule for its respa (at tiny both are the fluid's acoustic step:
     # the scaled springs are softer than that, doc/scaling.md)
-    deck = lmp.deck_defaults(DECK)
-    cfl = rules.default_step("tiny", deck["density"], deck["cfl"])[1]
+    cfl = rules.default_step("tiny", HALF_CYCLE_DENSITY, lmp.deck_defaults(DECK)["cfl"])[1]
     for r, respa in zip(rec, (1, 4)):
         assert r["respa"] == str(respa)
         assert float(r["dt"]) == pytest.approx(tiny_scene.step(respa=respa, cfl=cfl)["dt"],

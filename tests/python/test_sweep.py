@@ -417,7 +417,7 @@ def test_cycles_section_gives_each_cycle_and_the_mean():
 def test_a_kept_run_of_another_step_is_refused_whatever_the_default(kept_sweep, tmp_path):
     """Runs are told apart by the fluid's step they took, not by whether it was given: a kept
     run written before the index had a step (params without one) and recorded at density
-    ab2, cfl 0.125 is refused by a sweep at tiny's default (predict, 0.0625), with both steps
+    predict, cfl 0.0625 is refused by a sweep at tiny's default (ab2, 0.125), with both steps
     named, and taken by the sweep that gives that step as -var; an index of that step merges
     with a sweep giving it and refuses one at the default."""
     _, keep, args = kept_sweep
@@ -427,7 +427,7 @@ def test_a_kept_run_of_another_step_is_refused_whatever_the_default(kept_sweep, 
         rec = old / run / "valve_run.txt"
         lines = [ln for ln in rec.read_text().splitlines()
                  if not ln.startswith(("density ", "cfl "))]
-        rec.write_text("\n".join(lines + ["density ab2", "cfl 0.125"]) + "\n")
+        rec.write_text("\n".join(lines + ["density predict", "cfl 0.0625"]) + "\n")
         done = json.loads((old / run / "done.json").read_text())
         del done["params"]["step"]
         (old / run / "done.json").write_text(json.dumps(done))
@@ -439,12 +439,12 @@ def test_a_kept_run_of_another_step_is_refused_whatever_the_default(kept_sweep, 
                                                                        "--no-report"]
     res = _sweep(fresh, check=False)
     assert res.returncode == 2
-    assert ("holds a run at density ab2, cfl 0.125; this sweep runs density predict, cfl "
-            "0.0625") in res.stderr
-    res = _sweep(fresh + ["--var", "density=ab2", "--var", "cfl=0.125"])
+    assert ("holds a run at density predict, cfl 0.0625; this sweep runs density ab2, cfl "
+            "0.125") in res.stderr
+    res = _sweep(fresh + ["--var", "density=predict", "--var", "cfl=0.0625"])
     assert "2 finished before, 0 to run" in res.stdout
     kept = json.loads((old / "sweep.json").read_text())
-    assert kept["step"] == {"density": "ab2", "cfl": 0.125}
+    assert kept["step"] == {"density": "predict", "cfl": 0.0625}
     with pytest.raises(UserError, match="is of another sweep"):
         sweep_keep.merged_runs(str(old / "sweep.json"),
-                               dict(kept, vars={}, step={"density": "predict", "cfl": 0.0625}))
+                               dict(kept, vars={}, step={"density": "ab2", "cfl": 0.125}))

@@ -74,7 +74,7 @@ def test_one_compressed_cycle(plugin_built, tiny_geometry, tiny_scene, tmp_path)
     rec = dict(ln.split() for ln in open(tmp_path / "valve_run.txt"))
     assert deck["respa"] == "auto" and rec["respa_rule"] == "auto"
     assert int(rec["respa"]) == tiny_scene.step(respa="auto", cfl=cfl)["respa"] == 1
-    assert (rec["density"], float(rec["cfl"])) == rules.default_step("tiny") == ("predict", 0.0625)
+    assert (rec["density"], float(rec["cfl"])) == rules.default_step("tiny") == ("ab2", 0.125)
     assert agg["time"][-1] == pytest.approx(frames[-1][0] * dt, rel=1e-9)
     summary = dict(ln.strip().split(",") for ln in open(tmp_path / "valve_summary.csv"))
     assert float(summary["net_flow_per_cycle"]) == pytest.approx(figs["net_flow_per_cycle"])
@@ -187,11 +187,11 @@ def test_the_force_follows_the_leaflets_reading(plugin_built, tiny_geometry, tin
 
 
 @pytest.mark.parametrize("preset, given", [
-    ("tiny", {}), ("small", {}), ("small", {"density": "ab2"}),
-    ("tiny", {"density": "ab2"}), ("small", {"cfl": "0.1"}), ("small", {"density": "halfstep"})])
+    ("tiny", {}), ("small", {}), ("small", {"density": "predict"}),
+    ("tiny", {"density": "predict"}), ("small", {"cfl": "0.1"}), ("small", {"density": "halfstep"})])
 def test_the_decks_default_step_is_the_one_python_computes(plugin_built, tmp_path, preset, given):
-    """-var density auto and -var cfl auto (the deck's defaults): predict at 0.0625 h/c0 at
-    every preset, each rule's own step where only the rule is given (ab2: 0.125); the run
+    """-var density auto and -var cfl auto (the deck's defaults): ab2 at 0.125 h/c0 at
+    every preset, each rule's own step where only the rule is given (predict: 0.0625); the run
     record says what geometry.rules.default_step says, and the step follows from it."""
     from geometry import scene as scenes
     sc = scenes.ensure(preset, 1, png=False)
