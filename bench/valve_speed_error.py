@@ -77,7 +77,8 @@ def setting(name, preset, density=None, cfl=None, c0=None, skin=None, seed=1, ro
 # the shipped defaults, as inputs/valve.in declares them
 _DECK = lmp.deck_defaults(VALVE_DECK)
 DEFAULTS = dict(respa=_DECK["respa"], skin=float(_DECK["skin"]))
-DEFAULT_DENSITY, DEFAULT_CFL = rules.default_step("small", _DECK["density"], _DECK["cfl"])
+# the deck's density rule (the same at every preset; its step per preset: default_cfl)
+DEFAULT_DENSITY = rules.default_step("small", _DECK["density"], _DECK["cfl"])[0]
 
 
 def default_cfl(scene):
