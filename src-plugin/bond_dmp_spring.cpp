@@ -39,7 +39,8 @@ using namespace LAMMPS_NS;
 
 /* ---------------------------------------------------------------------- */
 
-BondDMPSpring::BondDMPSpring(LAMMPS *lmp) : Bond(lmp), k(nullptr), r0(nullptr), gamma(nullptr)
+BondDMPSpring::BondDMPSpring(LAMMPS *lmp) :
+    Bond(lmp), k(nullptr), r0(nullptr), gamma(nullptr), tap(nullptr)
 {
   // fix adapt may change K, r0 and gamma (extract())
   reinitflag = 1;
@@ -70,6 +71,7 @@ void BondDMPSpring::compute(int eflag, int vflag)
   const int nbondlist = neighbor->nbondlist;
   const int nlocal = atom->nlocal;
   const int newton_bond = force->newton_bond;
+  double **extra = tap;
 
   for (int n = 0; n < nbondlist; n++) {
     const int i1 = bondlist[n][0];
@@ -101,11 +103,21 @@ void BondDMPSpring::compute(int eflag, int vflag)
       f[i1][0] += delx * fbond;
       f[i1][1] += dely * fbond;
       f[i1][2] += delz * fbond;
+      if (extra) {
+        extra[i1][0] += delx * fbond;
+        extra[i1][1] += dely * fbond;
+        extra[i1][2] += delz * fbond;
+      }
     }
     if (newton_bond || i2 < nlocal) {
       f[i2][0] -= delx * fbond;
       f[i2][1] -= dely * fbond;
       f[i2][2] -= delz * fbond;
+      if (extra) {
+        extra[i2][0] -= delx * fbond;
+        extra[i2][1] -= dely * fbond;
+        extra[i2][2] -= delz * fbond;
+      }
     }
 
     if (evflag) ev_tally(i1, i2, nlocal, newton_bond, ebond, fbond, delx, dely, delz);

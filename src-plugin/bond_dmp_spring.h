@@ -41,10 +41,17 @@ class BondDMPSpring : public Bond {
   // LAMMPS's own communications (fix dmp/lsm's sub-steps) must send the ghosts' velocities
   static bool reads_velocities(Bond *bond);
 
+  // a second force array that, while set, receives every bond force compute() adds to
+  // atom->f, with the same operations: fix dmp/lsm takes the springs' forces alone from
+  // Verlet's force pass this way instead of evaluating them a second time at the same x
+  void set_tap(double **extra) { tap = extra; }
+  double **tapped() const { return tap; }
+
  protected:
   double *k;        // E = k (r - r0)^2, as bond_style harmonic's K
   double *r0;       // rest length
   double *gamma;    // dashpot coefficient (force per relative velocity along the bond)
+  double **tap;     // set_tap(): nullptr, or where the bond forces go as well
 
   void allocate();
   double parse_coeff(const char *value, const char *what, const char *name, const char *rule,

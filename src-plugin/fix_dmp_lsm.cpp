@@ -19,11 +19,14 @@
    fluid and the coupling forces are computed once per step, and only the
    bodies' springs are evaluated between. The stock bond style keeps
    computing the bonds in Verlet's force pass (so f = Fs + Fb, and thermo's
-   bond energy and virial are those of the step's positions); this fix
-   evaluates the bonds alone once more after that pass (post_force), which
-   gives Fs = f - Fb and the Fb that the next step's first sub-step starts
-   with, and N - 1 times inside the step. The last sub-step's closing half
-   kick merges with the final slow half kick:
+   bond energy and virial are those of the step's positions). The fix needs
+   the bond forces Fb alone too, for Fs = f - Fb and for the next step's
+   first sub-step: bond_style dmp/spring hands over a copy of those it adds
+   in that pass (BondDMPSpring::set_tap, armed in pre_force: the same
+   numbers); any other bond style is evaluated alone once more after the
+   pass (post_force). Inside the step the bonds are evaluated N - 1 times:
+   N evaluations a step with dmp/spring, as respa makes. The last sub-step's
+   closing half kick merges with the final slow half kick:
 
      final:   v += dt/2 (f - Fb)/m + h/2 Fb/m
      initial: v += dt/2 (f - Fb)/m + h/2 Fb/m;  x += h v;
@@ -51,6 +54,7 @@
 #include "update.h"
 #include "utils.h"
 
+#include <algorithm>
 #include <cstring>
 #include <string>
 
@@ -77,7 +81,7 @@ class ForceArraySwap {
 
 FixDMPLSM::FixDMPLSM(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), nsub(1), dtv(0.0), dtf(0.0), dts(0.0), dtfs(0.0), send_v(0),
-    fbond(nullptr), nmax_fbond(0)
+    fbond(nullptr), nmax_fbond(0), tapped(nullptr)
 {
   int iarg = 3;
   while (iarg < narg) {
@@ -111,6 +115,7 @@ FixDMPLSM::FixDMPLSM(LAMMPS *lmp, int narg, char **arg) :
 
 FixDMPLSM::~FixDMPLSM()
 {
+  release_tap();
   memory->destroy(fbond);
 }
 
@@ -120,6 +125,7 @@ int FixDMPLSM::setmask()
 {
   int mask = 0;
   mask |= INITIAL_INTEGRATE;
+  mask |= PRE_FORCE;
   mask |= POST_FORCE;
   mask |= FINAL_INTEGRATE;
   return mask;
@@ -202,6 +208,9 @@ void FixDMPLSM::reset_dt()
 
 void FixDMPLSM::setup(int /*vflag*/)
 {
+  // a run that stopped between pre_force and post_force (an error in the force pass) left
+  // the tap set
+  release_tap();
   list_group();
   if (nsub > 1) bond_forces();
 }
@@ -217,6 +226,17 @@ void FixDMPLSM::list_group()
   mine.clear();
   for (int i = 0; i < nlocal; i++)
     if (mask[i] & groupbit) mine.push_back(i);
+  // fbond's owned rows that are written or read: the group and the bonds' owned atoms, each
+  // once (the bond list is rebuilt with the neighbour lists, when this is called)
+  rows = mine;
+  if (nsub > 1 && atom->molecular) {
+    int **bondlist = neighbor->bondlist;
+    for (int n = 0; n < neighbor->nbondlist; n++)
+      for (int k = 0; k < 2; k++)
+        if (bondlist[n][k] < nlocal) rows.push_back(bondlist[n][k]);
+    std::sort(rows.begin(), rows.end());
+    rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+  }
 }
 
 /* ---------------------------------------------------------------------- */
@@ -235,12 +255,50 @@ void FixDMPLSM::initial_integrate(int /*vflag*/)
   }
 }
 
+/* ----------------------------------------------------------------------
+   before Verlet's force pass: where the bond style is dmp/spring (alone,
+   not a sub-style of hybrid, which would hand over only its own bonds'
+   forces), let it write the bond forces into fbond as well. One tap per
+   style: a second fix dmp/lsm finds it taken and evaluates its own
+------------------------------------------------------------------------- */
+
+void FixDMPLSM::pre_force(int /*vflag*/)
+{
+  // atoms are reordered only where the lists were rebuilt this step, before this call
+  if (neighbor->ago == 0) list_group();
+  if (nsub == 1) return;
+  auto *spring = dynamic_cast<BondDMPSpring *>(force->bond);
+  if (!spring || spring->tapped()) return;
+  clear_fbond();
+  spring->set_tap(fbond);
+  tapped = spring;
+}
+
 /* ---------------------------------------------------------------------- */
 
 void FixDMPLSM::post_force(int /*vflag*/)
 {
-  list_group();
-  if (nsub > 1) bond_forces();
+  if (nsub == 1) return;
+  if (tapped) {
+    tapped->set_tap(nullptr);
+    tapped = nullptr;
+    if (force->newton_bond) DMP::reverse_comm_fix(comm, this);
+  } else
+    bond_forces();
+}
+
+/* ----------------------------------------------------------------------
+   the tap points at this fix's fbond: take it back wherever it may still be
+   set (the fix is deleted, or a run stopped inside the force pass). The
+   style is looked up again: the one tapped may have been replaced since
+------------------------------------------------------------------------- */
+
+void FixDMPLSM::release_tap()
+{
+  tapped = nullptr;
+  if (!fbond || !force || !force->bond) return;
+  auto *spring = dynamic_cast<BondDMPSpring *>(force->bond);
+  if (spring && spring->tapped() == fbond) spring->set_tap(nullptr);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -298,28 +356,32 @@ void FixDMPLSM::kick_drift(double slow_kick, double bond_kick, int drift)
 
 void FixDMPLSM::bond_forces()
 {
-  if (atom->nmax > nmax_fbond) {
-    memory->destroy(fbond);
-    nmax_fbond = atom->nmax;
-    memory->create(fbond, nmax_fbond, 3, "dmp/lsm:fbond");
-  }
-  // zero only the rows the bond style writes or this fix reads: the atoms of the bonds, the
-  // ghosts (all of them go back to their owners with newton on) and the group (an atom of it
-  // without a bond reads zero); not every atom of the fluid
-  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
-  int **bondlist = neighbor->bondlist;
-  for (int n = 0; n < neighbor->nbondlist; n++)
-    for (int k = 0; k < 2; k++) {
-      double *row = fbond[bondlist[n][k]];
-      row[0] = row[1] = row[2] = 0.0;
-    }
-  if (nall > nlocal) memset(&fbond[nlocal][0], 0, sizeof(double) * 3 * (nall - nlocal));
-  for (const int i : mine) fbond[i][0] = fbond[i][1] = fbond[i][2] = 0.0;
+  clear_fbond();
   {
     ForceArraySwap swap(atom, fbond);
     force->bond->compute(0, 0);
   }
   if (force->newton_bond) DMP::reverse_comm_fix(comm, this);
+}
+
+/* ----------------------------------------------------------------------
+   fbond sized for every atom and zeroed where the bond style writes or
+   this fix reads
+------------------------------------------------------------------------- */
+
+void FixDMPLSM::clear_fbond()
+{
+  if (atom->nmax > nmax_fbond) {
+    memory->destroy(fbond);
+    nmax_fbond = atom->nmax;
+    memory->create(fbond, nmax_fbond, 3, "dmp/lsm:fbond");
+  }
+  // zero only the rows the bond style writes or this fix reads: the owned atoms of the bonds
+  // and the group (an atom of it without a bond reads zero), listed in list_group(), and the
+  // ghosts (all of them go back to their owners with newton on); not every atom of the fluid
+  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  if (nall > nlocal) memset(&fbond[nlocal][0], 0, sizeof(double) * 3 * (nall - nlocal));
+  for (const int i : rows) fbond[i][0] = fbond[i][1] = fbond[i][2] = 0.0;
 }
 
 /* ----------------------------------------------------------------------

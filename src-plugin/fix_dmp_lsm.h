@@ -30,6 +30,7 @@ class FixDMPLSM : public Fix {
   void init() override;
   void setup(int) override;
   void initial_integrate(int) override;
+  void pre_force(int) override;
   void post_force(int) override;
   void final_integrate() override;
   void reset_dt() override;
@@ -47,12 +48,19 @@ class FixDMPLSM : public Fix {
   int send_v;          // 1: the sub-steps send the ghosts' velocities too (a dashpot bond)
   double **fbond;      // the bond forces alone at the current positions (local + ghost rows)
   int nmax_fbond;      // rows allocated in fbond
-  // the group's owned atoms, listed after each force pass (atoms are reordered only when
-  // neighbour lists are rebuilt, before it): the sub-steps visit the bodies, not every atom
+  // the group's owned atoms, listed again at each rebuild of the neighbour lists (the only
+  // time atoms are reordered), before the force pass: the sub-steps visit the bodies, not
+  // every atom
   std::vector<int> mine;
+  std::vector<int> rows;    // fbond's owned rows that clear_fbond() zeroes (list_group())
+  // the bond style whose force pass fills fbond this step (pre_force to post_force), or
+  // nullptr: then post_force evaluates the bonds itself
+  class BondDMPSpring *tapped;
 
   void list_group();
+  void clear_fbond();
   void bond_forces();
+  void release_tap();
   void kick_drift(double slow_kick, double bond_kick, int drift);
   void check_integrators();
 };

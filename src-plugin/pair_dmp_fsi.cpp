@@ -48,6 +48,7 @@ PairDMPFSI::PairDMPFSI(LAMMPS *lmp) : NoSlipPair(lmp, "dmp/fsi")
   // per-type Pair Coeffs section of a data file cannot hold: not written
   writedata = 0;
   kwall = rstar = mu = hvisc = rcrep_sq = gradfac = cut = nullptr;
+  rstar_sq = coincide_sq = visc_sq = twomu = nullptr;
   takes_part = nullptr;
   computed = nullptr;
 }
@@ -59,7 +60,9 @@ PairDMPFSI::~PairDMPFSI()
     memory->destroy(computed);
     memory->destroy(setflag);
     memory->destroy(cutsq);
-    for (double **a : {kwall, rstar, mu, hvisc, rcrep_sq, gradfac, cut}) memory->destroy(a);
+    for (double **a :
+         {kwall, rstar, mu, hvisc, rcrep_sq, gradfac, cut, rstar_sq, coincide_sq, visc_sq, twomu})
+      memory->destroy(a);
   }
 }
 
@@ -78,6 +81,10 @@ void PairDMPFSI::allocate()
   memory->create(rcrep_sq, n + 1, n + 1, "pair:rcrep_sq");
   memory->create(gradfac, n + 1, n + 1, "pair:gradfac");
   memory->create(cut, n + 1, n + 1, "pair:cut");
+  memory->create(rstar_sq, n + 1, n + 1, "pair:rstar_sq");
+  memory->create(coincide_sq, n + 1, n + 1, "pair:coincide_sq");
+  memory->create(visc_sq, n + 1, n + 1, "pair:visc_sq");
+  memory->create(twomu, n + 1, n + 1, "pair:twomu");
   memory->create(takes_part, n + 1, "pair:takes_part");
   memory->create(computed, n + 1, n + 1, "pair:computed");
   for (int i = 0; i <= n; i++)
@@ -172,7 +179,14 @@ double PairDMPFSI::init_one(int i, int j)
   // (and visit every step) pairs whose force is exactly zero, as the solid-solid contact's
   // are beyond the lattice spacing
   cut[i][j] = mu[i][j] > 0.0 ? MAX(rc, hvisc[i][j]) : rc;
-  for (double **a : {kwall, rstar, mu, hvisc, rcrep_sq, gradfac, cut}) a[j][i] = a[i][j];
+  // the force pass's per-pair constants, each the value its formula took per pair before
+  rstar_sq[i][j] = rstar[i][j] * rstar[i][j];
+  coincide_sq[i][j] = COINCIDE * COINCIDE * rstar[i][j] * rstar[i][j];
+  visc_sq[i][j] = mu[i][j] > 0.0 ? hvisc[i][j] * hvisc[i][j] : 0.0;
+  twomu[i][j] = 2.0 * mu[i][j];
+  for (double **a :
+       {kwall, rstar, mu, hvisc, rcrep_sq, gradfac, cut, rstar_sq, coincide_sq, visc_sq, twomu})
+    a[j][i] = a[i][j];
   computed[i][j] = 1;
   return cut[i][j];
 }
@@ -209,14 +223,20 @@ double PairDMPFSI::repulsion(int itype, int jtype, double rsq, double &energy) c
 {
   energy = 0.0;
   if (rsq >= rcrep_sq[itype][jtype]) return 0.0;
-  const double s2 = rstar[itype][jtype] * rstar[itype][jtype] / rsq;
+  const double s2 = rstar_sq[itype][jtype] / rsq;
   const double s6 = s2 * s2 * s2;
   const double k = kwall[itype][jtype];
   energy = k * (s6 * s6 - s6 + 0.25);
   return k * (12.0 * s6 * s6 - 6.0 * s6) / rsq;
 }
 
-/* ---------------------------------------------------------------------- */
+/* ----------------------------------------------------------------------
+   the force pass, with the dimension, newton and tallying known at compile
+   time. The operations on each pair, and their order, are those of the
+   formulas in the file's header as first written (one repulsion() call,
+   one division by rho_i rho_j): splitting the loop by case changes how
+   fast it runs, not a bit of its result
+------------------------------------------------------------------------- */
 
 void PairDMPFSI::compute(int eflag, int vflag)
 {
@@ -225,6 +245,24 @@ void PairDMPFSI::compute(int eflag, int vflag)
   // solids: every atom of these type pairs that no moving fix dmp/sph integrates
   double **uvel = viscous_velocities(hvisc, takes_part);
 
+  const bool three = domain->dimension == 3;
+  const bool newton = force->newton_pair;
+  if (evflag) {
+    if (three)
+      eval<3, 1>(uvel, newton);
+    else
+      eval<2, 1>(uvel, newton);
+  } else {
+    if (three)
+      eval<3, 0>(uvel, newton);
+    else
+      eval<2, 0>(uvel, newton);
+  }
+  if (vflag_fdotr) virial_fdotr_compute();
+}
+
+template <int DIM, int EVFLAG> void PairDMPFSI::eval(double **uvel, bool newton)
+{
   double **x = atom->x;
   double **f = atom->f;
   const double *rho = DMP::state_rho(atom, state);
@@ -232,17 +270,31 @@ void PairDMPFSI::compute(int eflag, int vflag)
   const double *rmass = atom->rmass;
   const double *mass = atom->mass;
   const int nlocal = atom->nlocal;
-  const int newton = force->newton_pair;
-  const int dim = domain->dimension;
   const double *special_lj = force->special_lj;
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
 
-  for (int ii = 0; ii < list->inum; ii++) {
-    const int i = list->ilist[ii];
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const int jnum = numneigh[i];
+    // most fluid particles are nowhere near a solid: nothing to do for them
+    if (jnum == 0) continue;
+    const int *jlist = firstneigh[i];
+    const int nin = within_cutoff<DIM>(i, jlist, jnum);
+    if (nin == 0) continue;
     const int itype = type[i];
     const double m_i = rmass ? rmass[i] : mass[itype];
-    const int *jlist = list->firstneigh[i];
-    const int jnum = list->numneigh[i];
-    const int nin = within_cutoff(i, jlist, jnum);
+    const double rho_i = rho[i];
+    const double xi = x[i][0], yi = x[i][1], zi = DIM == 3 ? x[i][2] : 0.0;
+    const double *ui = uvel[i];
+    double *fi = f[i];
+    const double *coincide_i = coincide_sq[itype];
+    const double *visc_sq_i = visc_sq[itype];
+    const double *twomu_i = twomu[itype];
+    const double *hvisc_i = hvisc[itype];
+    const double *gradfac_i = gradfac[itype];
     for (int k = 0; k < nin; k++) {
       const int jraw = jlist[inside[k]];
       // bonded neighbours inside one solid body are weighted by special_bonds
@@ -251,45 +303,56 @@ void PairDMPFSI::compute(int eflag, int vflag)
       if (factor == 0.0) continue;
       const int j = jraw & NEIGHMASK;
       const int jtype = type[j];
-      double del[3] = {x[i][0] - x[j][0], x[i][1] - x[j][1], dim == 3 ? x[i][2] - x[j][2] : 0.0};
+      const double del[3] = {xi - x[j][0], yi - x[j][1], DIM == 3 ? zi - x[j][2] : 0.0};
       const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
-      if (rsq < COINCIDE * COINCIDE * rstar[itype][jtype] * rstar[itype][jtype])
-        error->one(FLERR,
-                   "pair_style dmp/fsi: atoms {} and {} are {} apart, below {} r*: overlapping "
-                   "fluid and solid particles; check the input geometry or reduce the time step",
-                   atom->tag[i], atom->tag[j], sqrt(rsq), COINCIDE);
+      if (rsq < coincide_i[jtype]) overlap_error(i, j, rsq);
 
       double evdwl = 0.0;
       const double frep = repulsion(itype, jtype, rsq, evdwl);
 
       double fvisc = 0.0;
-      const double h = hvisc[itype][jtype];
-      if (mu[itype][jtype] > 0.0 && rsq < h * h) {
-        if (!(rho[i] > 0.0) || !(rho[j] > 0.0))
-          error->one(FLERR,
-                     "pair_style dmp/fsi: atom {} or {} has density {} / {}; solid particles need "
-                     "a density too (d_rho, e.g. the fluid's rho0) for the viscous coupling",
-                     atom->tag[i], atom->tag[j], rho[i], rho[j]);
+      // visc_sq: h^2 where the pair has a viscosity, 0 (never true) where it has none
+      if (rsq < visc_sq_i[jtype]) {
+        if (!(rho_i > 0.0) || !(rho[j] > 0.0)) density_error(i, j);
         const double m_j = rmass ? rmass[j] : mass[jtype];
-        const double dh = h - sqrt(rsq);
-        const double wfd = gradfac[itype][jtype] * dh * dh;
-        fvisc = 2.0 * mu[itype][jtype] * m_i * m_j / (rho[i] * rho[j]) * wfd;
+        const double dh = hvisc_i[jtype] - sqrt(rsq);
+        const double wfd = gradfac_i[jtype] * dh * dh;
+        fvisc = twomu_i[jtype] * m_i * m_j / (rho_i * rho[j]) * wfd;
       }
 
+      const double *uj = uvel[j];
       double fij[3];
-      for (int d = 0; d < 3; d++)
-        fij[d] = factor * (del[d] * frep + (uvel[i][d] - uvel[j][d]) * fvisc);
-      evdwl *= factor;
-      if (dim == 2) fij[2] = 0.0;
-      for (int d = 0; d < 3; d++) f[i][d] += fij[d];
+      for (int d = 0; d < DIM; d++) fij[d] = factor * (del[d] * frep + (ui[d] - uj[d]) * fvisc);
+      if (DIM == 2) fij[2] = 0.0;
+      for (int d = 0; d < DIM; d++) fi[d] += fij[d];
       if (newton || j < nlocal)
-        for (int d = 0; d < 3; d++) f[j][d] -= fij[d];
-      if (evflag)
-        ev_tally_xyz(i, j, nlocal, newton, evdwl, 0.0, fij[0], fij[1], fij[2], del[0], del[1],
-                     del[2]);
+        for (int d = 0; d < DIM; d++) f[j][d] -= fij[d];
+      if (EVFLAG)
+        ev_tally_xyz(i, j, nlocal, newton, factor * evdwl, 0.0, fij[0], fij[1], fij[2], del[0],
+                     del[1], del[2]);
     }
   }
-  if (vflag_fdotr) virial_fdotr_compute();
+}
+
+/* ----------------------------------------------------------------------
+   the run stops on these; kept out of the loop, which only tests for them
+------------------------------------------------------------------------- */
+
+void PairDMPFSI::overlap_error(int i, int j, double rsq)
+{
+  error->one(FLERR,
+             "pair_style dmp/fsi: atoms {} and {} are {} apart, below {} r*: overlapping "
+             "fluid and solid particles; check the input geometry or reduce the time step",
+             atom->tag[i], atom->tag[j], sqrt(rsq), COINCIDE);
+}
+
+void PairDMPFSI::density_error(int i, int j)
+{
+  const double *rho = DMP::state_rho(atom, state);
+  error->one(FLERR,
+             "pair_style dmp/fsi: atom {} or {} has density {} / {}; solid particles need "
+             "a density too (d_rho, e.g. the fluid's rho0) for the viscous coupling",
+             atom->tag[i], atom->tag[j], rho[i], rho[j]);
 }
 
 /* ----------------------------------------------------------------------
@@ -301,19 +364,20 @@ void PairDMPFSI::compute(int eflag, int vflag)
    sees only the pairs that interact (the same pairs, in the same order)
 ------------------------------------------------------------------------- */
 
-int PairDMPFSI::within_cutoff(int i, const int *jlist, int jnum)
+template <int DIM> int PairDMPFSI::within_cutoff(int i, const int *jlist, int jnum)
 {
   if (jnum > (int) inside.size()) inside.resize(jnum);
+  int *in = inside.data();
   double **x = atom->x;
   const int *type = atom->type;
   const double *cutsq_i = cutsq[type[i]];
-  const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
-  const bool three = domain->dimension == 3;
+  const double xi = x[i][0], yi = x[i][1], zi = DIM == 3 ? x[i][2] : 0.0;
   int n = 0;
   for (int jj = 0; jj < jnum; jj++) {
     const int j = jlist[jj] & NEIGHMASK;
-    const double dx = xi - x[j][0], dy = yi - x[j][1], dz = three ? zi - x[j][2] : 0.0;
-    inside[n] = jj;
+    const double *xj = x[j];
+    const double dx = xi - xj[0], dy = yi - xj[1], dz = DIM == 3 ? zi - xj[2] : 0.0;
+    in[n] = jj;
     n += (dx * dx + dy * dy + dz * dz) < cutsq_i[type[j]];
   }
   return n;

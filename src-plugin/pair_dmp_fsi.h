@@ -42,13 +42,19 @@ class PairDMPFSI : public DMP::NoSlipPair {
   double **rcrep_sq;                         // (2^(1/6) r*)^2: end of the repulsion
   double **gradfac;                          // Lucy (1/r) dW/dr = gradfac (h - r)^2
   double **cut;
-  int *takes_part;    // types that appear in a dmp/fsi pair_coeff
-  int **computed;     // init_one(i, j) was called this init: the pair is ours (input checks)
+  double **rstar_sq, **coincide_sq;    // r*^2, and (1e-3 r*)^2: closer is an overlap
+  double **visc_sq;                    // h^2 where mu > 0, else 0: the viscous term's reach
+  double **twomu;                      // 2 mu
+  int *takes_part;                     // types that appear in a dmp/fsi pair_coeff
+  int **computed;    // init_one(i, j) was called this init: the pair is ours (input checks)
   std::vector<int> inside;    // within_cutoff(): positions in jlist of the interacting pairs
 
   void allocate();
   double repulsion(int itype, int jtype, double rsq, double &energy) const;
-  int within_cutoff(int i, const int *jlist, int jnum);
+  template <int DIM, int EVFLAG> void eval(double **uvel, bool newton);
+  template <int DIM> int within_cutoff(int i, const int *jlist, int jnum);
+  void overlap_error(int i, int j, double rsq);
+  void density_error(int i, int j);
 };
 
 }    // namespace LAMMPS_NS

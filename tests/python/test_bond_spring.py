@@ -3,6 +3,8 @@ lattice (axial springs damped, diagonal ones not) vibrating freely. The same tra
 2 and 4 ranks with newton on and off, under fix nve, fix dmp/lsm's sub-steps and run_style
 respa (bonds on the inner level); the sub-stepped runs equal fix nve at the sub-step; the
 coefficients come back from write_restart and write_data unchanged."""
+import filecmp
+
 import numpy as np
 import pytest
 
@@ -211,6 +213,31 @@ def test_hybrid_substyle_under_substeps(plugin_built, nve_reference, tmp_path):
         _, final = _run(deck, tmp_path / f"np{nprocs}", nprocs=nprocs, **SCHEMES["lsm"])
         pos, vel = _difference(ref, final, ref[1])
         assert pos < 1e-12 and vel < 1e-10, (nprocs, pos, vel)
+
+
+def test_the_force_pass_hands_fix_dmp_lsm_the_same_bond_forces(plugin_built, tmp_path):
+    """With 2 or more sub-steps fix dmp/lsm needs the bond forces alone at each step's
+    positions. bond_style dmp/spring hands it a copy of those it adds in Verlet's force pass;
+    as a sub-style of hybrid it cannot (the hybrid's other styles would be missing), and the
+    fix evaluates the bonds once more itself. The two ways must give the same run bit for
+    bit: 4 sub-steps on 2 ranks, newton on (the ghosts' rows go back to their owners) and
+    off. A tap that missed a row's zeroing, a ghost's share or a bond would part them."""
+    with open(_body_deck(tmp_path)) as fh:
+        text = fh.read()
+    plain = HYBRID[0].format(a=A, k1=K1, k2=K2, g2=G2)
+    alone = plain.replace("bond_style dmp/spring", "bond_style hybrid dmp/spring").replace(
+        "bond_coeff 1 ", "bond_coeff 1 dmp/spring ").replace("bond_coeff 2 ",
+                                                             "bond_coeff 2 dmp/spring ")
+    assert text.count(plain) == 1
+    decks = {"tap": _deck(tmp_path, "tap.in", text),
+             "own": _deck(tmp_path, "own.in", text.replace(plain, alone))}
+    for newton in ("on", "off"):
+        dumps = []
+        for name, deck in decks.items():
+            out = tmp_path / f"{name}-{newton}"
+            _run(deck, out, nprocs=2, newton=newton, **SCHEMES["lsm"])
+            dumps.append(out / "body.dump")
+        assert filecmp.cmp(*dumps, shallow=False), newton
 
 
 def _bond_coeffs(path):
