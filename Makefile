@@ -16,7 +16,7 @@ export OMPI_ALLOW_RUN_AS_ROOT := 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export OMP_NUM_THREADS := 1
 
-.PHONY: all setup build peer host-2025 build-2025 lint test test-unit test-python test-2025 test-unit-2025 test-python-2025 run run-quick sweep sweep-draws sweep-contrast sweep-viscous sweep-ab2 sweep-steps sweep-report validation bench bench-valve convergence clean format format-check
+.PHONY: all setup build peer host-2025 build-2025 lint test test-unit test-python test-2025 test-unit-2025 test-python-2025 run run-quick sweep sweep-draws sweep-contrast sweep-viscous sweep-ab2 sweep-timing sweep-steps sweep-report validation bench bench-valve convergence clean format format-check
 
 all: build
 
@@ -102,9 +102,9 @@ run-quick: build
 # analysis.sweep. sweep-draws, sweep-contrast and sweep-viscous run the report's other
 # parts (the second draw, the eps_wall contrast with two draws, the other damping
 # reading), about 30 min per run on one core, into the same folder; sweep-ab2 the sweep
-# at density ab2, 0.125 h/c0 (89 min), its draws, report and sweep-steps (every
-# observable against the default's, doc/fix_dmp_sph.md); sweep-report redoes the report
-# from the committed folders alone. Every part is pinned to its step.
+# at density ab2, 0.125 h/c0 (76.5 min, sweep-timing), its draws, report and sweep-steps
+# (every observable against the default's, doc/fix_dmp_sph.md); sweep-report redoes the
+# report from the committed folders alone. Every part is pinned to its step.
 SWEEP_ARGS ?=
 SWEEP_KEEP = bench/results/sweep
 SWEEP_RUN = --preset small --time 15 --nframes 150 --jobs $(NPROC) --np 1
@@ -128,6 +128,26 @@ sweep-ab2: build
 	$(PY) -m analysis.sweep_report $(SWEEP_KEEP)/$(SWEEP_AB2_KEEP) \
 	    --draws $(SWEEP_KEEP)/$(SWEEP_AB2_KEEP)-seed2 --compare predict=$(SWEEP_KEEP)/main
 	$(MAKE) sweep-steps
+
+# the default step's eight runs again, into a folder of their own: the sweep's wall time on
+# this machine (bench/results/sweep/ab2-timed, 24 Dec 2026: 76.5 min after the dmp/fsi and
+# spring speed-ups; its series ab2-corrected's byte for byte, which the loop below checks:
+# another CPU or build may pick another SIMD path and part at round-off). It resumes from
+# the folder like every sweep, so a complete one runs nothing: time afresh into a new one,
+# make sweep-timing SWEEP_TIMING_KEEP=ab2-timed-2
+SWEEP_TIMING_KEEP ?= ab2-timed
+sweep-timing: build
+	$(PY) -m analysis.sweep --out $(RESULTS)/$(SWEEP_TIMING_KEEP) \
+	    --keep $(SWEEP_KEEP)/$(SWEEP_TIMING_KEEP) $(SWEEP_RUN) $(SWEEP_AB2) --no-report $(SWEEP_ARGS)
+	@$(PY) -c "import json, sys; s = json.load(open(sys.argv[1])); \
+	  print(f'the eight runs: {s[\"wall_total_s\"] / 60:.1f} min (wall_total_s, summed over pieces)')" \
+	  $(SWEEP_KEEP)/$(SWEEP_TIMING_KEEP)/sweep.json
+	@for d in $(SWEEP_KEEP)/$(SWEEP_TIMING_KEEP)/eps_*; do \
+	  e=$$(basename $$d); \
+	  if diff -rq --exclude=done.json $$d $(SWEEP_KEEP)/ab2-corrected/$$e >/dev/null; then \
+	    echo "$$e: the kept series are ab2-corrected's, byte for byte"; \
+	  else echo "$$e: differs from ab2-corrected (diff -r shows where)"; fi; \
+	done
 
 # every observable of a run, ab2's step against the default's, at the three eps both
 # sweeps drew twice: bench/results/sweep/ab2-compare-corrected/EPS (ab2-compare: the
