@@ -139,9 +139,9 @@ SWEEP_TIMING_KEEP ?= ab2-timed
 sweep-timing: build
 	$(PY) -m analysis.sweep --out $(RESULTS)/$(SWEEP_TIMING_KEEP) \
 	    --keep $(SWEEP_KEEP)/$(SWEEP_TIMING_KEEP) $(SWEEP_RUN) $(SWEEP_AB2) --no-report $(SWEEP_ARGS)
-	@$(PY) -c "import json, sys; s = json.load(open(sys.argv[1])); \
-	  print(f'the eight runs: {s[\"wall_total_s\"] / 60:.1f} min (wall_total_s, summed over pieces)')" \
-	  $(SWEEP_KEEP)/$(SWEEP_TIMING_KEEP)/sweep.json
+	@$(PY) -c "import sys; from analysis.sweep_keep import kept_wall; \
+	  print(f'the eight runs: {kept_wall(sys.argv[1]) / 60:.1f} min (summed over pieces)')" \
+	  $(SWEEP_KEEP)/$(SWEEP_TIMING_KEEP)
 	@for d in $(SWEEP_KEEP)/$(SWEEP_TIMING_KEEP)/eps_*; do \
 	  e=$$(basename $$d); \
 	  if diff -rq --exclude=done.json $$d $(SWEEP_KEEP)/ab2-corrected/$$e >/dev/null; then \
